@@ -1,0 +1,140 @@
+"""The bond element: a 12×12 Timoshenko beam between two particle centres (SPEC 1).
+
+Pure functions over arrays; every function handles ``m`` bonds at once.
+
+Local DOF order  [d_αx, d_αy, d_αz, θ_αx, θ_αy, θ_αz, d_βx, d_βy, d_βz, θ_βx, θ_βy, θ_βz].
+Local force order [F_αx, F_αy, F_αz, M_αx, M_αy, M_αz, F_βx, …, M_βz].
+"""
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .section import circular_section, resolve_shear_factor, shear_modulus, shear_parameter
+
+
+def bond_local_stiffness(
+    length,
+    area,
+    second_moment_y,
+    second_moment_z,
+    torsion_constant,
+    youngs_modulus,
+    shear_modulus_,
+    shear_factor=10.0 / 9.0,
+):
+    """Local Timoshenko stiffness matrices K (m, 12, 12) in SI units (SPEC 1).
+
+    With Φ = 12 E I f_s/(G A L²) and c = E I/(1+Φ) for each bending plane:
+    axial EA/L, torsion GJ/L, bending 12c/L³, 6c/L², (4+Φ)c/L, (2−Φ)c/L.
+    Bending in the x–y plane (d_y, θ_z) uses I_z, in the x–z plane (d_z, θ_y) I_y.
+    All arguments are scalars or arrays of shape (m,).
+    """
+    L, A, Iy, Iz, J, E, G, fs = np.broadcast_arrays(
+        *(np.asarray(v, float) for v in (length, area, second_moment_y, second_moment_z,
+                                         torsion_constant, youngs_modulus, shear_modulus_, shear_factor))
+    )
+    L, A, Iy, Iz, J, E, G, fs = (np.atleast_1d(v) for v in (L, A, Iy, Iz, J, E, G, fs))
+    m = L.shape[0]
+    K = np.zeros((m, 12, 12))
+
+    axial = E * A / L
+    torsion = G * J / L
+    K[:, 0, 0] = K[:, 6, 6] = axial
+    K[:, 0, 6] = -axial
+    K[:, 3, 3] = K[:, 9, 9] = torsion
+    K[:, 3, 9] = -torsion
+
+    # bending in x–y: d_y (1, 7) with θ_z (5, 11)
+    phi_z = shear_parameter(E, Iz, fs, G, A, L)
+    c = E * Iz / (1.0 + phi_z)
+    K[:, 1, 1] = K[:, 7, 7] = 12 * c / L**3
+    K[:, 1, 7] = -12 * c / L**3
+    K[:, 1, 5] = K[:, 1, 11] = 6 * c / L**2
+    K[:, 5, 7] = K[:, 7, 11] = -6 * c / L**2
+    K[:, 5, 5] = K[:, 11, 11] = (4 + phi_z) * c / L
+    K[:, 5, 11] = (2 - phi_z) * c / L
+
+    # bending in x–z: d_z (2, 8) with θ_y (4, 10), coupling signs flipped
+    phi_y = shear_parameter(E, Iy, fs, G, A, L)
+    c = E * Iy / (1.0 + phi_y)
+    K[:, 2, 2] = K[:, 8, 8] = 12 * c / L**3
+    K[:, 2, 8] = -12 * c / L**3
+    K[:, 2, 4] = K[:, 2, 10] = -6 * c / L**2
+    K[:, 4, 8] = K[:, 8, 10] = 6 * c / L**2
+    K[:, 4, 4] = K[:, 10, 10] = (4 + phi_y) * c / L
+    K[:, 4, 10] = (2 - phi_y) * c / L
+
+    return K + np.transpose(np.triu(K, 1), (0, 2, 1))  # mirror the upper triangle
+
+
+def circular_bond_stiffness(length, radius, youngs_modulus, poisson_ratio, shear_factor=10.0 / 9.0):
+    """Local stiffness (m, 12, 12) of circular bonds of radius r_b (A = πr², I = πr⁴/4, J = 2I)."""
+    area, second_moment, polar_moment = circular_section(radius)
+    fs = resolve_shear_factor(shear_factor, np.broadcast_to(np.asarray(poisson_ratio, float), np.shape(length)))
+    return bond_local_stiffness(
+        length, area, second_moment, second_moment, polar_moment,
+        youngs_modulus, shear_modulus(youngs_modulus, poisson_ratio), fs,
+    )
+
+
+def bond_frames(start, end):
+    """Local axes γ (m, 3, 3), rows x̂, ŷ, ẑ (global → local), by the rule of SPEC 1.
+
+    x̂ = (P_B − P_A)/L, ŷ = Ẑ × x̂ normalised (ŷ = (0, 1, 0) when x̂ ∥ Ẑ), ẑ = x̂ × ŷ.
+    """
+    axis = np.asarray(end, float) - np.asarray(start, float)
+    axis = np.atleast_2d(axis)
+    x_hat = axis / np.linalg.norm(axis, axis=1, keepdims=True)
+    y_hat = np.cross(np.array([0.0, 0.0, 1.0]), x_hat)
+    norm = np.linalg.norm(y_hat, axis=1, keepdims=True)
+    vertical = norm[:, 0] < 1e-12
+    y_hat[vertical] = (0.0, 1.0, 0.0)
+    norm[vertical] = 1.0
+    y_hat /= norm
+    z_hat = np.cross(x_hat, y_hat)
+    return np.stack([x_hat, y_hat, z_hat], axis=1)
+
+
+def rotate_to_global(local_matrices, frames):
+    """Tᵀ K T for T = blockdiag(γ, γ, γ, γ): (m, 12, 12) global element matrices."""
+    m = local_matrices.shape[0]
+    blocks = local_matrices.reshape(m, 4, 3, 4, 3)
+    rotated = np.einsum("mri,marbs,msj->maibj", frames, blocks, frames, optimize=True)
+    return rotated.reshape(m, 12, 12)
+
+
+def to_local(global_vectors, frames):
+    """Apply T = blockdiag(γ…) to 12-vectors: (m, 12) global → (m, 12) local."""
+    m = global_vectors.shape[0]
+    return np.einsum("mij,mbj->mbi", frames, global_vectors.reshape(m, 4, 3)).reshape(m, 12)
+
+
+def to_global(local_vectors, frames):
+    """Apply Tᵀ to 12-vectors: (m, 12) local → (m, 12) global."""
+    m = local_vectors.shape[0]
+    return np.einsum("mji,mbj->mbi", frames, local_vectors.reshape(m, 4, 3)).reshape(m, 12)
+
+
+class BondStresses(NamedTuple):
+    """Outer-fibre bond stresses [Pa] (SPEC 1), each of shape (m,)."""
+
+    tensile: np.ndarray      #: σ_T,max = max_i F_βx/A + r √(M_iy² + M_iz²)/I
+    compressive: np.ndarray  #: σ_C,max = −min_i (F_βx/A − r √(M_iy² + M_iz²)/I)
+    shear: np.ndarray        #: τ_max = |M_αx| r/(2I) + 4 √(F_αy² + F_αz²)/(3A)
+
+
+def bond_stresses(local_end_forces, radius, area=None, second_moment=None):
+    """σ_T,max, σ_C,max and τ_max from local end forces (m, 12) of circular bonds (SPEC 1)."""
+    f = np.atleast_2d(local_end_forces)
+    r = np.asarray(radius, float)
+    if area is None or second_moment is None:
+        area, second_moment, _ = circular_section(r)
+    axial = f[:, 6] / area
+    bending_a = r * np.hypot(f[:, 4], f[:, 5]) / second_moment
+    bending_b = r * np.hypot(f[:, 10], f[:, 11]) / second_moment
+    tensile = axial + np.maximum(bending_a, bending_b)
+    compressive = -(axial - np.maximum(bending_a, bending_b))
+    shear = np.abs(f[:, 3]) * r / (2.0 * second_moment) + 4.0 * np.hypot(f[:, 1], f[:, 2]) / (3.0 * area)
+    return BondStresses(tensile, compressive, shear)

@@ -1,0 +1,98 @@
+"""``bondframe`` command line: the verification report and (lazily) the dynamic branch's drivers."""
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+import time
+import warnings
+from pathlib import Path
+
+from .verify import STATIC_FAMILIES
+from .verify import report as report_writer
+
+
+def available_families(include_dynamic=True):
+    """{name: module path}; the dynamic families come from ``dynamics.verify`` (lazy import)."""
+    families = dict(STATIC_FAMILIES)
+    if include_dynamic:
+        try:
+            dynamic = importlib.import_module("dynamics.verify")
+            families.update(getattr(dynamic, "DYNAMIC_FAMILIES", {}))
+        except ImportError:
+            pass
+    return families
+
+
+def run_families(names, output_dir, quick=False, log=print):
+    """Run the named families; a family that raises is reported as a failed row, not a crash."""
+    from .verify.rows import FamilyReport, Row
+
+    families = available_families()
+    reports = []
+    for name in names:
+        start = time.perf_counter()
+        log(f"[{name}] running {families[name]} …")
+        try:
+            module = importlib.import_module(families[name])
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                family = module.run(output_dir=output_dir, quick=quick)
+            for warning in caught:
+                family.remarks.append(f"warning during the run: {warning.message}")
+        except Exception as error:  # report, don't hide
+            family = FamilyReport(name=name, title="failed to run", reference=families[name])
+            family.rows.append(Row(name, f"run raised {type(error).__name__}: {error}", float("nan"), 0.0,
+                                   time.perf_counter() - start, tolerance=0.0))
+        if family.rows and not family.figures:
+            path = Path(output_dir) / f"{name}_error_vs_time.png"
+            try:
+                report_writer.error_against_time_plot(family.rows, path, f"{name}: error against run time")
+                family.figures.append(path)
+            except Exception as error:  # plotting is presentation only
+                family.remarks.append(f"error-vs-time plot not written: {error}")
+        log(f"[{name}] {len(family.rows)} rows, {'pass' if family.passed else 'FAIL'} "
+            f"({time.perf_counter() - start:.1f} s)")
+        reports.append(family)
+    return reports
+
+
+def verify_command(args):
+    families = available_families(include_dynamic=not args.static_only)
+    names = list(families) if not args.families else [n.strip() for n in args.families.split(",")]
+    unknown = [n for n in names if n not in families]
+    if unknown:
+        print(f"unknown family {unknown[0]!r}; available: {', '.join(families)}", file=sys.stderr)
+        return 2
+    output_dir = Path(args.out)
+    output_dir.mkdir(parents=True, exist_ok=True)
+    reports = run_families(names, output_dir, quick=args.quick)
+    print(report_writer.terminal_table(reports))
+    md_path, json_path = report_writer.write(reports, output_dir, args.json)
+    failed = [row for r in reports for row in r.rows if not row.passed]
+    print(f"\n{sum(len(r.rows) for r in reports)} checks, {len(failed)} outside tolerance; "
+          f"report: {md_path}, {json_path}")
+    return 1 if failed else 0
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="bondframe", description=__doc__)
+    commands = parser.add_subparsers(dest="command", required=True)
+    verify = commands.add_parser("verify", help="run the verification report (SPEC 2.1, 2.2)")
+    verify.add_argument("--families", help="comma-separated subset, e.g. S1,S2 (default: all)")
+    verify.add_argument("--quick", action="store_true", help="small discretisations only (seconds)")
+    verify.add_argument("--out", default="verification", help="output folder (default: ./verification)")
+    verify.add_argument("--json", help="also write the JSON report to this path")
+    verify.add_argument("--static-only", action="store_true", help="skip the dynamic branch's families")
+    verify.set_defaults(handler=verify_command)
+    try:
+        dynamics_cli = importlib.import_module("dynamics.cli")  # lazy: the one allowed reverse import
+        dynamics_cli.add_commands(commands)
+    except ImportError:
+        pass
+    args = parser.parse_args(argv)
+    return args.handler(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -265,12 +265,13 @@ class Frame:
             raise ValueError(f"unknown load case {case!r}; defined: {sorted(self.loads) or 'none'}")
         return self.solve_cases(cases=[case], dofs=dofs, solver=solver, rtol=rtol)[case]
 
-    def solve_cases(self, cases=None, dofs="auto", solver="auto", rtol=1e-9):
+    def solve_cases(self, cases=None, dofs="auto", solver="auto", rtol=1e-9, refinement_steps=0):
         """Solve every load case from one factorisation → ``{case: StaticResult}``.
 
         dofs   : ``"auto"`` (planar/grid scenes use 3 DOFs per node), ``"3d"``, ``"planar"``, ``"grid"``.
         solver : ``"auto"``, ``"direct"`` (SuperLU) or ``"iterative"`` (PCG + AMG).
         rtol   : relative accuracy asked for; a condition estimate κ with κ·ε > rtol warns.
+        refinement_steps : steps of iterative refinement u += K⁻¹(f − K u) after the solve.
         """
         from .results import StaticResult
 
@@ -320,6 +321,9 @@ class Frame:
         seconds["factorisation"] = time.perf_counter() - start
         start = time.perf_counter()
         solution = scale[:, None] * linear.solve(scale[:, None] * rhs)
+        for _ in range(refinement_steps):  # fixed-precision iterative refinement
+            correction = rhs - K_ff @ solution
+            solution += scale[:, None] * linear.solve(scale[:, None] * correction)
         seconds["solve"] = time.perf_counter() - start
         start = time.perf_counter()
         condition = linear.condition_estimate()
@@ -331,6 +335,7 @@ class Frame:
                 f"{np.log10(condition):.0f} of 16 digits may be lost, more than rtol={rtol:g} allows",
                 ConditioningWarning, stacklevel=2)
 
+        matrix_norm = abs(K_ff).sum(axis=1).max() if K_ff.shape[0] else 0.0  # ‖K‖∞
         results = {}
         for j, case in enumerate(cases):
             start = time.perf_counter()
@@ -339,6 +344,8 @@ class Frame:
             residual_vector = K_ff @ solution[:, j] - rhs[:, j]
             reference = np.linalg.norm(rhs[:, j])
             residual = float(np.linalg.norm(residual_vector) / reference) if reference > 0 else 0.0
+            scale_of_terms = matrix_norm * np.abs(solution[:, j]).max(initial=0.0) + np.abs(rhs[:, j]).max(initial=0.0)
+            backward_error = float(np.abs(residual_vector).max(initial=0.0) / scale_of_terms) if scale_of_terms > 0 else 0.0
             reactions_active = K_csr @ u - loads[:, j]
             reactions_active[~fixed & (springs == 0)] = 0.0
             full_u = np.zeros((n, 6))
@@ -353,7 +360,7 @@ class Frame:
                 reactions=reactions, bond_forces=forces,
                 bond_stresses=el.bond_stresses(forces, self.radius, self.area,
                                                np.sqrt(self.second_moment_y * self.second_moment_z)),
-                residual=residual, condition_estimate=condition, active_dofs=description,
+                residual=residual, backward_error=backward_error, condition_estimate=condition, active_dofs=description,
                 solver=linear.name, n_equations=int(free.size), iterations=int(getattr(linear, "iterations", 0)),
                 seconds=case_seconds)
         return results
@@ -450,6 +457,7 @@ def sum_results(results, factors):
         frame=frame, case=" + ".join(f"{f:g}·{c}" for c, f in factors.items()),
         bond_stresses=el.bond_stresses(total["bond_forces"], frame.radius, frame.area,
                                        np.sqrt(frame.second_moment_y * frame.second_moment_z)),
-        residual=max(r.residual for r, _ in items), condition_estimate=first.condition_estimate,
+        residual=max(r.residual for r, _ in items), backward_error=max(r.backward_error for r, _ in items),
+        condition_estimate=first.condition_estimate,
         active_dofs=first.active_dofs, solver=first.solver, n_equations=first.n_equations,
         iterations=first.iterations, seconds=first.seconds, **total)

@@ -43,6 +43,7 @@ class StaticResult:
     bond_forces: np.ndarray     #: (m, 12) local end forces K_e T_e u_e, SPEC order
     bond_stresses: el.BondStresses  #: tensile, compressive, shear (m,) [Pa]
     residual: float             #: ‖K u − f‖/‖f‖ on the free DOFs
+    backward_error: float       #: ‖K u − f‖∞/(‖K‖∞‖u‖∞ + ‖f‖∞): ≈ 1e-16 for a stable solve
     condition_estimate: float   #: of the Jacobi-scaled stiffness matrix
     active_dofs: str            #: which DOFs per node were solved (SPEC 2.3)
     solver: str
@@ -114,5 +115,6 @@ class StaticResult:
         return (f"case {self.case!r}: {self.active_dofs}; {self.n_equations} equations, solver {self.solver}"
                 f"{f', {self.iterations} iterations' if self.iterations else ''}\n"
                 f"  max |u| = {u.max() if u.size else 0:.6g} m, residual {self.residual:.2e}, "
+                f"backward error {self.backward_error:.1e}, "
                 f"condition estimate {self.condition_estimate:.2e}\n"
                 f"  seconds: " + ", ".join(f"{k} {v:.3g}" for k, v in self.seconds.items()))

@@ -84,12 +84,13 @@ def modal_analysis(frame, mass, rotary_inertia, n_modes=6, supported=True, dofs=
     """Lowest ``n_modes`` modes (shift-invert about a small negative shift) and ω_max."""
     S, scale, free, active, description = _scaled_system(frame, mass, rotary_inertia, supported, dofs)
     size = S.shape[0]
-    k = min(n_modes, size - 1) if size > 1 else 1
     if size <= DENSE_LIMIT:
+        k = min(n_modes, size)
         values, vectors = scipy.linalg.eigh(S.toarray())
         highest = values[-1]
         values, vectors = values[:k], vectors[:, :k]
     else:
+        k = min(n_modes, size - 1)
         shift = -1e-8 * S.diagonal().max()
         values, vectors = spla.eigsh(S, k=k, sigma=shift, which="LM")
         order = np.argsort(values)

@@ -1,0 +1,59 @@
+"""Figures shared by the verification families: relative error against run time (SPEC 2.2).
+
+Presentation only; matplotlib is imported when a figure is drawn (optional dependency).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+#: |relative error| below this is drawn at this value (exact zero has no place on a log axis).
+ERROR_FLOOR = 1e-17
+
+
+def pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_error_against_time(series, path, title, tolerance=None):
+    """Log–log plot of |relative error| against seconds, one line per series; returns ``path``.
+
+    series    : {label: list of Row} (rows in refinement order; ``row.size`` labels the points)
+    tolerance : draw this relative tolerance as a horizontal line.
+    """
+    plt = pyplot()
+    figure, axes = plt.subplots(figsize=(6.4, 4.2))
+    for label, rows in series.items():
+        seconds = np.array([row.seconds for row in rows])
+        errors = np.maximum(np.abs([row.relative_error for row in rows]), ERROR_FLOOR)
+        axes.loglog(seconds, errors, "o-", label=label)
+        for row, t, e in zip(rows, seconds, errors):
+            if row.size is not None:
+                axes.annotate(f"{row.size:g}", (t, e), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    if tolerance is not None:
+        axes.axhline(tolerance, color="grey", linestyle="--", linewidth=1, label=f"tolerance {tolerance:g}")
+    axes.axhline(np.finfo(float).eps, color="grey", linestyle=":", linewidth=1, label="machine ε")
+    axes.set_xlabel("wall time [s] (build + solve)")
+    axes.set_ylabel("|relative error|")
+    axes.set_title(title)
+    axes.grid(True, which="both", alpha=0.3)
+    axes.legend(fontsize=8)
+    return save_figure(figure, path)
+
+
+def save_figure(figure, path):
+    """Write ``figure`` as a PNG at ``path`` (folders created), close it, return the path."""
+    import matplotlib.pyplot as plt
+
+    figure.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, dpi=120)
+    plt.close(figure)
+    return path

@@ -42,7 +42,7 @@ def test_bulk_properties_of_a_synthetic_linear_then_softening_record():
     assert props.secant_modulus_pa == pytest.approx(E, rel=1e-10)
     assert props.poisson_ratio == pytest.approx(nu, rel=1e-10)
     with pytest.raises(ValueError, match="never becomes positive"):
-        bulk_properties(eps, -sigma)
+        bulk_properties(eps, -np.abs(sigma))
 
 
 def test_stress_strain_and_radial_helpers():

@@ -1,0 +1,372 @@
+"""Bonded contacts: the source's incremental Timoshenko-bond scheme (SPEC 1, 3.3, 3.6).
+
+The local stiffness K comes from ``bondframe`` (``Frame.local_stiffness``, i.e.
+``bondframe.element.bond_local_stiffness``) once, at bond creation; the per-step
+kernel applies its ten distinct nonzero terms. Each step, for each intact bond:
+
+1. increments Δd = V Δt, Δθ = ω Δt of both particles (V, ω at mid-step);
+2. Δu = blockdiag(γ…) Δu_g with γ the mid-step frame (the average of the previous
+   and the updated frame, re-orthonormalised; ``increment_frame="previous"`` uses the
+   previous frame as SPEC 3.3 step 2 says — first order, it shortens a rigidly
+   rotating bond by φ²L/2 per step, the midpoint frame does not);
+3. ΔF = K Δu; F ← F + ΔF in the bond's local frame;
+4. frame update: x̂ along the new centre line, ŷ carried by the minimal rotation
+   x̂_old → x̂_new, then turned about x̂ by the mean axial spin ½(ω_A + ω_B)·x̂ Δt;
+5. the β-end forces follow from equilibrium at the current length L:
+   F_β = −F_α, M_βx = −M_αx, M_βy = −M_αy + L F_βz, M_βz = −M_αz − L F_βy
+   (so the particles receive an exactly self-equilibrated load: linear and angular
+   momentum are conserved to round-off); stresses (SPEC 1) against strengths when
+   the scene is breakable; a broken bond applies no force from this step on;
+   otherwise −Tᵀ F is applied to the two particles.
+"""
+from __future__ import annotations
+
+import types
+
+import numba
+import numpy as np
+from numba import njit, prange
+
+from bondframe import Frame
+from bondframe.element import bond_stresses, circular_bond_stiffness
+
+from .state import State
+
+#: (row, column) of K holding each of the ten stiffness terms stored per bond:
+#: axial EA/L, torsion GJ/L, then per bending plane 12c/L³, ±6c/L², (4+Φ)c/L, (2−Φ)c/L.
+STIFFNESS_TERM_ENTRIES = ((0, 0), (3, 3), (1, 1), (1, 5), (5, 5), (5, 11),
+                          (2, 2), (2, 4), (4, 4), (4, 10))
+
+#: Every other nonzero of the upper triangle of K (SPEC 1): (row, column, term, sign).
+DEPENDENT_ENTRIES = ((0, 6, 0, -1), (6, 6, 0, 1), (3, 9, 1, -1), (9, 9, 1, 1),
+                     (1, 7, 2, -1), (7, 7, 2, 1), (1, 11, 3, 1), (5, 7, 3, -1), (7, 11, 3, -1),
+                     (11, 11, 4, 1), (2, 8, 6, -1), (8, 8, 6, 1), (2, 10, 7, 1), (4, 8, 7, -1),
+                     (8, 10, 7, -1), (10, 10, 8, 1))
+
+#: Serial kernels below this many bonds (thread start-up costs more than it saves).
+PARALLEL_THRESHOLD = 4000
+
+
+def stiffness_terms(local_stiffness):
+    """The ten terms (m, 10) of local matrices (m, 12, 12); ValueError if K breaks the SPEC 1 pattern."""
+    K = np.asarray(local_stiffness, float)
+    rows, cols = np.array(STIFFNESS_TERM_ENTRIES).T
+    terms = K[:, rows, cols]
+    rebuilt = np.zeros_like(K)
+    rebuilt[:, rows, cols] = terms
+    for row, col, term, sign in DEPENDENT_ENTRIES:
+        rebuilt[:, row, col] = sign * terms[:, term]
+    rebuilt = rebuilt + np.transpose(np.triu(rebuilt, 1), (0, 2, 1))
+    wrong = (np.abs(rebuilt - K) > 1e-12 * np.abs(K).max(axis=(1, 2), keepdims=True)).any(axis=(1, 2))
+    if wrong.any():
+        raise ValueError(f"local stiffness of bond {np.flatnonzero(wrong)[0]} does not have the "
+                         "circular Timoshenko pattern of SPEC 1")
+    return terms
+
+
+def attach_bonds(state: State, pairs, youngs_modulus, poisson_ratio, *, radius=None,
+                 radius_multiplier=1.0, shear_factor=10.0 / 9.0, strengths=None) -> State:
+    """Create bonds between particle pairs (m, 2), stress-free, in the current configuration.
+
+    r_b = ``radius`` if given, else λ min(r_A, r_B) with λ = ``radius_multiplier`` (SPEC 1).
+    ``youngs_modulus`` [Pa], ``poisson_ratio``: scalar or per bond. ``strengths``: a
+    ``BondStrengths`` or (m, 3) array (tensile, compressive, shear) [Pa]; None = unbreakable.
+    Bad pairs (missing particle, self, duplicate, zero length) raise ValueError naming the bond.
+    Replaces any bonds the state had; returns the state.
+    """
+    pairs = np.asarray(pairs)
+    if pairs.size == 0:
+        pairs = pairs.reshape(0, 2)
+    if pairs.ndim == 2 and pairs.shape[1] == 2 and pairs.size and np.issubdtype(pairs.dtype, np.integer):
+        outside = np.flatnonzero((pairs < 0).any(axis=1) | (pairs >= state.n_particles).any(axis=1))
+        if outside.size:
+            raise ValueError(f"bond {outside[0]} {pairs[outside[0]].tolist()} refers to a missing particle "
+                             f"(there are {state.n_particles} particles)")
+    if radius is None:
+        if not radius_multiplier > 0:
+            raise ValueError(f"radius_multiplier must be > 0, got {radius_multiplier!r}")
+        radius = radius_multiplier * np.minimum(state.radii[pairs[:, 0]], state.radii[pairs[:, 1]]) \
+            if pairs.size else np.zeros(0)
+    # bondframe validates the pairs and material and builds the same K and frames as the static branch
+    frame = Frame(state.positions, pairs, radius, youngs_modulus, poisson_ratio, shear_factor)
+    m = frame.n_bonds
+    state.bonds = frame.bonds
+    state.bond_intact = np.ones(m, bool)
+    state.bond_frames = frame.frames()
+    state.bond_forces = np.zeros((m, 12))
+    state.bond_stiffness_terms = stiffness_terms(frame.local_stiffness()) if m else np.zeros((0, 10))
+    state.bond_lengths = frame.lengths
+    state.bond_radii = frame.radius
+    state.bond_youngs_modulus = frame.youngs_modulus
+    state.bond_poisson_ratio = frame.poisson_ratio
+    state.bond_shear_factor = frame.shear_factor
+    if strengths is None:
+        state.bond_strengths = np.full((m, 3), np.inf)
+    else:
+        values = strengths.as_columns() if hasattr(strengths, "as_columns") else np.asarray(strengths, float)
+        values = np.array(np.broadcast_to(values, (m, 3)), float)
+        bad = np.flatnonzero((np.isnan(values) | (values < 0)).any(axis=1))
+        if bad.size:
+            raise ValueError(f"strengths of bond {bad[0]} are {values[bad[0]].tolist()}: they must be >= 0")
+        state.bond_strengths = values
+    state.bond_break_time = np.full(m, np.nan)
+    state.bond_break_mode = np.zeros(m, np.int8)
+    return state
+
+
+def particle_bond_incidence(bonds, n_particles):
+    """CSR incidence particle → (bond, end): ``(offsets (n+1,), bond_ids, ends)``, end 0 = α, 1 = β."""
+    bonds = np.asarray(bonds, np.int64)
+    particle = bonds.T.ravel()
+    bond_ids = np.tile(np.arange(bonds.shape[0]), 2)
+    ends = np.repeat(np.array([0, 1], np.int64), bonds.shape[0])
+    order = np.argsort(particle, kind="stable")
+    offsets = np.concatenate([[0], np.cumsum(np.bincount(particle, minlength=n_particles))])
+    return offsets.astype(np.int64), bond_ids[order].astype(np.int64), ends[order]
+
+
+def bond_strain_energy(state: State) -> float:
+    """Σ ½ F_βᵀ K_ββ⁻¹ F_β over intact bonds [J] (α end held, K from ``bondframe``)."""
+    intact = np.flatnonzero(state.bond_intact)
+    if intact.size == 0:
+        return 0.0
+    K = circular_bond_stiffness(state.bond_lengths[intact], state.bond_radii[intact],
+                                state.bond_youngs_modulus[intact], state.bond_poisson_ratio[intact],
+                                state.bond_shear_factor[intact])
+    f_beta = state.bond_forces[intact, 6:]
+    return float(0.5 * np.einsum("mi,mi->", f_beta, np.linalg.solve(K[:, 6:, 6:], f_beta[..., None])[..., 0]))
+
+
+def utilisation(state: State) -> np.ndarray:
+    """Stress / strength (m, 3) of every bond for tension, compression, shear (SPEC 1)."""
+    stresses = bond_stresses(state.bond_forces, state.bond_radii)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.stack(stresses, axis=1) / state.bond_strengths
+    return np.where(np.isfinite(state.bond_strengths), ratio, 0.0)
+
+
+# ----------------------------------------------------------------------------- kernels
+@njit(cache=True, fastmath=False)
+def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces, terms,
+                 midpoint, breakable, strengths, radii, time, break_time, break_mode, end_loads):
+    """One bond, steps 1–5 of SPEC 3.3; returns 1 if it broke in this step."""
+    i = bonds[b, 0]
+    j = bonds[b, 1]
+    rx = positions[j, 0] - positions[i, 0]
+    ry = positions[j, 1] - positions[i, 1]
+    rz = positions[j, 2] - positions[i, 2]
+    length = np.sqrt(rx * rx + ry * ry + rz * rz)
+    xnx, xny, xnz = rx / length, ry / length, rz / length
+    xox, xoy, xoz = frames[b, 0, 0], frames[b, 0, 1], frames[b, 0, 2]
+    yox, yoy, yoz = frames[b, 1, 0], frames[b, 1, 1], frames[b, 1, 2]
+    zox, zoy, zoz = frames[b, 2, 0], frames[b, 2, 1], frames[b, 2, 2]
+    # minimal rotation x̂_old → x̂_new applied to ŷ_old (Rodrigues with k = x̂_old × x̂_new)
+    c = xox * xnx + xoy * xny + xoz * xnz
+    kx = xoy * xnz - xoz * xny
+    ky = xoz * xnx - xox * xnz
+    kz = xox * xny - xoy * xnx
+    kdy = (kx * yox + ky * yoy + kz * yoz) / (1.0 + c)
+    ypx = yox * c + (ky * yoz - kz * yoy) + kx * kdy
+    ypy = yoy * c + (kz * yox - kx * yoz) + ky * kdy
+    ypz = yoz * c + (kx * yoy - ky * yox) + kz * kdy
+    # mid-step axis and mean axial spin ½(ω_A + ω_B)·x̂ Δt
+    xmx, xmy, xmz = xox + xnx, xoy + xny, xoz + xnz
+    norm = np.sqrt(xmx * xmx + xmy * xmy + xmz * xmz)
+    xmx, xmy, xmz = xmx / norm, xmy / norm, xmz / norm
+    wx = 0.5 * (angular_velocities[i, 0] + angular_velocities[j, 0])
+    wy = 0.5 * (angular_velocities[i, 1] + angular_velocities[j, 1])
+    wz = 0.5 * (angular_velocities[i, 2] + angular_velocities[j, 2])
+    spin = (wx * xmx + wy * xmy + wz * xmz) * dt
+    cs, sn = np.cos(spin), np.sin(spin)
+    ynx = ypx * cs + (xny * ypz - xnz * ypy) * sn
+    yny = ypy * cs + (xnz * ypx - xnx * ypz) * sn
+    ynz = ypz * cs + (xnx * ypy - xny * ypx) * sn
+    d = ynx * xnx + yny * xny + ynz * xnz
+    ynx, yny, ynz = ynx - d * xnx, yny - d * xny, ynz - d * xnz
+    norm = np.sqrt(ynx * ynx + yny * yny + ynz * ynz)
+    ynx, yny, ynz = ynx / norm, yny / norm, ynz / norm
+    znx = xny * ynz - xnz * yny
+    zny = xnz * ynx - xnx * ynz
+    znz = xnx * yny - xny * ynx
+    # frame that turns the increments into local axes
+    if midpoint:
+        ymx, ymy, ymz = yox + ynx, yoy + yny, yoz + ynz
+        d = ymx * xmx + ymy * xmy + ymz * xmz
+        ymx, ymy, ymz = ymx - d * xmx, ymy - d * xmy, ymz - d * xmz
+        norm = np.sqrt(ymx * ymx + ymy * ymy + ymz * ymz)
+        ymx, ymy, ymz = ymx / norm, ymy / norm, ymz / norm
+        zmx = xmy * ymz - xmz * ymy
+        zmy = xmz * ymx - xmx * ymz
+        zmz = xmx * ymy - xmy * ymx
+    else:
+        xmx, xmy, xmz = xox, xoy, xoz
+        ymx, ymy, ymz = yox, yoy, yoz
+        zmx, zmy, zmz = zox, zoy, zoz
+    # local increments: relative translation α − β and end rotations
+    vx = (velocities[i, 0] - velocities[j, 0]) * dt
+    vy = (velocities[i, 1] - velocities[j, 1]) * dt
+    vz = (velocities[i, 2] - velocities[j, 2]) * dt
+    du_x = vx * xmx + vy * xmy + vz * xmz
+    du_y = vx * ymx + vy * ymy + vz * ymz
+    du_z = vx * zmx + vy * zmy + vz * zmz
+    ax, ay, az = angular_velocities[i, 0] * dt, angular_velocities[i, 1] * dt, angular_velocities[i, 2] * dt
+    bx, by, bz = angular_velocities[j, 0] * dt, angular_velocities[j, 1] * dt, angular_velocities[j, 2] * dt
+    ta_x = ax * xmx + ay * xmy + az * xmz
+    ta_y = ax * ymx + ay * ymy + az * ymz
+    ta_z = ax * zmx + ay * zmy + az * zmz
+    tb_x = bx * xmx + by * xmy + bz * xmz
+    tb_y = bx * ymx + by * ymy + bz * ymz
+    tb_z = bx * zmx + by * zmy + bz * zmz
+    # ΔF = K Δu on the six independent end forces of α
+    f0 = forces[b, 0] + terms[b, 0] * du_x
+    f1 = forces[b, 1] + terms[b, 2] * du_y + terms[b, 3] * (ta_z + tb_z)
+    f2 = forces[b, 2] + terms[b, 6] * du_z + terms[b, 7] * (ta_y + tb_y)
+    f3 = forces[b, 3] + terms[b, 1] * (ta_x - tb_x)
+    f4 = forces[b, 4] + terms[b, 7] * du_z + terms[b, 8] * ta_y + terms[b, 9] * tb_y
+    f5 = forces[b, 5] + terms[b, 3] * du_y + terms[b, 4] * ta_z + terms[b, 5] * tb_z
+    # β end from equilibrium at the current length
+    f6, f7, f8, f9 = -f0, -f1, -f2, -f3
+    f10 = -f4 + length * f8
+    f11 = -f5 - length * f7
+    forces[b, 0], forces[b, 1], forces[b, 2], forces[b, 3] = f0, f1, f2, f3
+    forces[b, 4], forces[b, 5], forces[b, 6], forces[b, 7] = f4, f5, f6, f7
+    forces[b, 8], forces[b, 9], forces[b, 10], forces[b, 11] = f8, f9, f10, f11
+    frames[b, 0, 0], frames[b, 0, 1], frames[b, 0, 2] = xnx, xny, xnz
+    frames[b, 1, 0], frames[b, 1, 1], frames[b, 1, 2] = ynx, yny, ynz
+    frames[b, 2, 0], frames[b, 2, 1], frames[b, 2, 2] = znx, zny, znz
+    broke = 0
+    if breakable:
+        # SPEC 1 stresses, the same formulas as bondframe.element.bond_stresses (tests compare them)
+        r = radii[b]
+        area = np.pi * r * r
+        inertia = 0.25 * np.pi * r * r * r * r
+        axial = f6 / area
+        bending = r * max(np.sqrt(f4 * f4 + f5 * f5), np.sqrt(f10 * f10 + f11 * f11)) / inertia
+        ratio_t = (axial + bending) / strengths[b, 0]
+        ratio_c = (bending - axial) / strengths[b, 1]
+        ratio_s = (abs(f3) * r / (2.0 * inertia) + 4.0 * np.sqrt(f1 * f1 + f2 * f2) / (3.0 * area)) / strengths[b, 2]
+        if ratio_t > 1.0 or ratio_c > 1.0 or ratio_s > 1.0:
+            mode = 1
+            if ratio_c > ratio_t and ratio_c >= ratio_s:
+                mode = 2
+            elif ratio_s > ratio_t and ratio_s > ratio_c:
+                mode = 3
+            break_mode[b] = mode
+            break_time[b] = time
+            broke = 1
+    if broke:
+        for k in range(12):
+            end_loads[b, k] = 0.0
+        return 1
+    # loads on the particles: −Tᵀ F with the updated frame
+    end_loads[b, 0] = -(f0 * xnx + f1 * ynx + f2 * znx)
+    end_loads[b, 1] = -(f0 * xny + f1 * yny + f2 * zny)
+    end_loads[b, 2] = -(f0 * xnz + f1 * ynz + f2 * znz)
+    end_loads[b, 3] = -(f3 * xnx + f4 * ynx + f5 * znx)
+    end_loads[b, 4] = -(f3 * xny + f4 * yny + f5 * zny)
+    end_loads[b, 5] = -(f3 * xnz + f4 * ynz + f5 * znz)
+    end_loads[b, 6] = -end_loads[b, 0]
+    end_loads[b, 7] = -end_loads[b, 1]
+    end_loads[b, 8] = -end_loads[b, 2]
+    end_loads[b, 9] = -(f9 * xnx + f10 * ynx + f11 * znx)
+    end_loads[b, 10] = -(f9 * xny + f10 * yny + f11 * zny)
+    end_loads[b, 11] = -(f9 * xnz + f10 * ynz + f11 * znz)
+    return 0
+
+
+def _serial_and_parallel(function):
+    """Two compilations of one kernel: serial (``prange`` runs as ``range``) and threaded.
+
+    The serial copy gets its own qualified name so numba's on-disk caches do not collide.
+    """
+    serial = types.FunctionType(function.__code__, function.__globals__, function.__name__ + "_serial",
+                                function.__defaults__, function.__closure__)
+    serial.__qualname__ = function.__qualname__ + "_serial"
+    return njit(cache=True)(serial), njit(cache=True, parallel=True)(function)
+
+
+def _update_bonds(positions, velocities, angular_velocities, dt, bonds, intact, frames, forces, terms,
+                  midpoint, breakable, strengths, radii, time, break_time, break_mode, end_loads):
+    """Every intact bond (in parallel over bonds); returns how many broke in this step."""
+    broken = 0
+    for b in prange(bonds.shape[0]):
+        if intact[b]:
+            broke = _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces, terms,
+                                 midpoint, breakable, strengths, radii, time, break_time, break_mode, end_loads)
+            if broke:
+                intact[b] = False
+            broken += broke
+    return broken
+
+
+def _scatter_end_loads(offsets, bond_ids, ends, intact, end_loads, forces, moments):
+    """Sum the bond end loads into each particle through the CSR incidence (parallel over particles)."""
+    for p in prange(offsets.shape[0] - 1):
+        for e in range(offsets[p], offsets[p + 1]):
+            b = bond_ids[e]
+            if intact[b]:
+                k = 6 * ends[e]
+                for a in range(3):
+                    forces[p, a] += end_loads[b, k + a]
+                    moments[p, a] += end_loads[b, k + 3 + a]
+
+
+_update_bonds_serial, _update_bonds_parallel = _serial_and_parallel(_update_bonds)
+_scatter_serial, _scatter_parallel = _serial_and_parallel(_scatter_end_loads)
+
+
+class BondForces:
+    """Physics component: the bonds of ``state`` (SPEC 3.3).
+
+    ``breakable=None`` evaluates stresses only when some strength is finite (SPEC 2.3).
+    ``increment_frame``: ``"midpoint"`` (default) or ``"previous"`` (SPEC 3.3 literally).
+    ``parallel=None`` uses the threaded kernels from ``PARALLEL_THRESHOLD`` bonds on.
+    Broken bonds are appended to ``break_events`` as (time [s], bond, mode, x, y, z [m]).
+    """
+
+    name = "bonds"
+
+    def __init__(self, state: State, breakable=None, increment_frame="midpoint", parallel=None):
+        if increment_frame not in ("midpoint", "previous"):
+            raise ValueError(f"unknown increment_frame {increment_frame!r}: use 'midpoint' or 'previous'")
+        self.breakable = bool(np.isfinite(state.bond_strengths).any()) if breakable is None else bool(breakable)
+        self.midpoint = increment_frame == "midpoint"
+        self.parallel = state.n_bonds >= PARALLEL_THRESHOLD if parallel is None else bool(parallel)
+        self.offsets, self.bond_ids, self.ends = particle_bond_incidence(state.bonds, state.n_particles)
+        self.end_loads = np.zeros((state.n_bonds, 12))
+        self.break_events = []
+
+    def add_forces(self, state: State, dt, forces, moments):
+        """Advance every intact bond by one increment and add its loads to ``forces``, ``moments``."""
+        if state.n_bonds == 0:
+            return
+        update = _update_bonds_parallel if self.parallel else _update_bonds_serial
+        scatter = _scatter_parallel if self.parallel else _scatter_serial
+        broken = update(state.positions, state.velocities, state.angular_velocities, float(dt), state.bonds,
+                        state.bond_intact, state.bond_frames, state.bond_forces, state.bond_stiffness_terms,
+                        self.midpoint, self.breakable, state.bond_strengths, state.bond_radii,
+                        float(state.time), state.bond_break_time, state.bond_break_mode, self.end_loads)
+        scatter(self.offsets, self.bond_ids, self.ends, state.bond_intact, self.end_loads, forces, moments)
+        if broken:
+            self._record(state)
+
+    def _record(self, state):
+        """Append the bonds that broke at ``state.time`` (ordered by bond id) to ``break_events``."""
+        new = np.flatnonzero(state.bond_break_time == state.time)
+        middle = 0.5 * (state.positions[state.bonds[new, 0]] + state.positions[state.bonds[new, 1]])
+        for bond, point in zip(new, middle):
+            self.break_events.append((float(state.time), int(bond), int(state.bond_break_mode[bond]),
+                                      float(point[0]), float(point[1]), float(point[2])))
+
+    def history(self) -> dict:
+        """Arrays the checkpoint must keep (the broken-bond log)."""
+        return {"break_events": np.array(self.break_events, float).reshape(-1, 6)}
+
+    def restore(self, history: dict):
+        events = np.asarray(history.get("break_events", np.zeros((0, 6))))
+        self.break_events = [(float(t), int(b), int(m), float(x), float(y), float(z)) for t, b, m, x, y, z in events]
+
+
+def set_threads(count):
+    """Numba threads used by the parallel kernels (``numba.set_num_threads``)."""
+    numba.set_num_threads(int(count))

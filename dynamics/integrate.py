@@ -1,0 +1,74 @@
+"""Velocity Verlet (central difference) for spheres, translation and rotation (SPEC 3.1).
+
+One step from t to t + Δt, with a(t) known:
+  V ← V + a(t) Δt/2,  ω ← ω + M(t)/I_p Δt/2        (``half_kick``)
+  P ← P + V Δt,        θ_acc ← θ_acc + ω Δt        (``drift``)
+  forces at t + Δt (components; bonds use the increments V Δt, ω Δt)
+  V ← V + a(t+Δt) Δt/2, ω ← ω + M(t+Δt)/I_p Δt/2   (``half_kick``)
+Spheres have isotropic inertia, so orientations are only accumulated rotation
+increments. A fixed DOF is held at its prescribed velocity after every kick.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def half_kick(velocities, angular_velocities, forces, moments, masses, rotary_inertias,
+              fixed, prescribed_velocity, half_step):
+    """V += F/m · Δt/2, ω += M/I_p · Δt/2 in place; fixed DOFs take their prescribed velocity."""
+    for i in range(velocities.shape[0]):
+        inverse_mass = half_step / masses[i]
+        inverse_inertia = half_step / rotary_inertias[i]
+        for a in range(3):
+            if fixed[i, a]:
+                velocities[i, a] = prescribed_velocity[i, a]
+            else:
+                velocities[i, a] += forces[i, a] * inverse_mass
+            if fixed[i, 3 + a]:
+                angular_velocities[i, a] = prescribed_velocity[i, 3 + a]
+            else:
+                angular_velocities[i, a] += moments[i, a] * inverse_inertia
+
+
+@njit(cache=True)
+def drift(positions, velocities, angular_velocities, accumulated_rotations, time_step):
+    """P += V Δt, θ_acc += ω Δt in place."""
+    for i in range(positions.shape[0]):
+        for a in range(3):
+            positions[i, a] += velocities[i, a] * time_step
+            accumulated_rotations[i, a] += angular_velocities[i, a] * time_step
+
+
+def kinetic_energy(state) -> float:
+    """Σ ½ m V² + ½ I_p ω² [J]."""
+    return float(0.5 * (state.masses @ np.einsum("ij,ij->i", state.velocities, state.velocities))
+                 + 0.5 * (state.rotary_inertias @ np.einsum("ij,ij->i", state.angular_velocities,
+                                                            state.angular_velocities)))
+
+
+def linear_momentum(state) -> np.ndarray:
+    """Σ m V [kg m/s]."""
+    return state.masses @ state.velocities
+
+
+def angular_momentum(state, origin=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """Σ (P − O) × m V + I_p ω [kg m²/s] about ``origin``."""
+    arm = state.positions - np.asarray(origin, float)
+    return (np.cross(arm, state.masses[:, None] * state.velocities).sum(axis=0)
+            + state.rotary_inertias @ state.angular_velocities)
+
+
+class Gravity:
+    """Physics component: body force m g on every particle [N]; g in m/s²."""
+
+    name = "gravity"
+
+    def __init__(self, acceleration=(0.0, 0.0, -9.81)):
+        self.acceleration = np.asarray(acceleration, float).reshape(3)
+        if not np.isfinite(self.acceleration).all():
+            raise ValueError(f"gravity must be finite, got {acceleration!r}")
+
+    def add_forces(self, state, dt, forces, moments):
+        forces += state.masses[:, None] * self.acceleration

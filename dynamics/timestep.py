@@ -1,0 +1,111 @@
+"""Critical time step estimates for the explicit scheme (SPEC 3.2).
+
+Central difference is stable for Δt < 2/ω_max. Estimates, from cheap to exact:
+- Rayleigh (contacts):  Δt_R = π r_min √(ρ/G_p) / (0.1631 ν_p + 0.8766)
+- single-DOF bonds:     2 √(m/k), translation m with max(EA/L, 12EI/(L³(1+Φ))),
+                        rotation I_p with max((4+Φ)EI/(L(1+Φ)), GJ/L)
+- block Gershgorin:     ω_max² ≤ max over particle DOF blocks b of Σ_c ‖A_bc‖₂,
+                        A = M^{-1/2} K M^{-1/2}; guaranteed, Δt_G = 2/√(bound) ≤ Δt_crit
+- exact:                2/ω_max with ω_max² the largest eigenvalue of A, K from bondframe.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.linalg import eigsh
+
+from bondframe import Frame
+from bondframe.element import circular_bond_stiffness
+from bondframe.section import shear_modulus
+
+
+class TimeStepError(ValueError):
+    """The chosen time step exceeds the stability bound."""
+
+
+def rayleigh_time_step(radii, density, youngs_modulus, poisson_ratio) -> float:
+    """min over particles of π r √(ρ/G) / (0.1631 ν + 0.8766) [s] (SPEC 3.2)."""
+    G = shear_modulus(youngs_modulus, poisson_ratio)
+    nu = np.asarray(poisson_ratio, float)
+    return float(np.min(np.pi * np.asarray(radii) * np.sqrt(np.asarray(density) / G) / (0.1631 * nu + 0.8766)))
+
+
+def state_rayleigh_time_step(state) -> float:
+    """Rayleigh estimate with each particle's density m / (4/3 π r³)."""
+    density = state.masses / (4.0 / 3.0 * np.pi * state.radii**3)
+    return rayleigh_time_step(state.radii, density, state.youngs_modulus, state.poisson_ratio)
+
+
+def single_dof_time_steps(state) -> dict:
+    """{"translation": 2√(m/k_t), "rotation": 2√(I_p/k_r)} minimised over intact bonds [s]."""
+    intact = np.flatnonzero(state.bond_intact)
+    if intact.size == 0:
+        return {"translation": np.inf, "rotation": np.inf}
+    terms = state.bond_stiffness_terms[intact]
+    pairs = state.bonds[intact]
+    mass = state.masses[pairs].min(axis=1)
+    inertia = state.rotary_inertias[pairs].min(axis=1)
+    k_translation = np.max(terms[:, [0, 2, 6]], axis=1)
+    k_rotation = np.max(terms[:, [1, 4, 8]], axis=1)
+    return {"translation": float(np.min(2.0 * np.sqrt(mass / k_translation))),
+            "rotation": float(np.min(2.0 * np.sqrt(inertia / k_rotation)))}
+
+
+def gershgorin_time_step(state, chunk=20000) -> float:
+    """Guaranteed stable Δt [s] from the block Gershgorin bound of M^{-1/2} K M^{-1/2}.
+
+    The 3×3 blocks of the local K have the same spectral norm in global axes, so no
+    global assembly is needed: each bond adds ‖K_bc‖₂/√(μ_b μ_c) to the row of block b
+    (μ = m for translations, I_p for rotations).
+    """
+    intact = np.flatnonzero(state.bond_intact)
+    if intact.size == 0:
+        return np.inf
+    n = state.n_particles
+    row_sums = np.zeros((n, 2))  # per particle: translation block, rotation block
+    for start in range(0, intact.size, chunk):
+        ids = intact[start:start + chunk]
+        K = circular_bond_stiffness(state.bond_lengths[ids], state.bond_radii[ids], state.bond_youngs_modulus[ids],
+                                    state.bond_poisson_ratio[ids], state.bond_shear_factor[ids])
+        blocks = K.reshape(-1, 4, 3, 4, 3).transpose(0, 1, 3, 2, 4)          # (m, 4, 4, 3, 3)
+        norms = np.linalg.svd(blocks, compute_uv=False)[..., 0]               # (m, 4, 4)
+        pairs = state.bonds[ids]
+        inertia = np.stack([state.masses[pairs[:, 0]], state.rotary_inertias[pairs[:, 0]],
+                            state.masses[pairs[:, 1]], state.rotary_inertias[pairs[:, 1]]], axis=1)
+        scaled = norms / np.sqrt(inertia[:, :, None] * inertia[:, None, :])
+        rows = scaled.sum(axis=2)                                             # (m, 4): αt, αr, βt, βr
+        np.add.at(row_sums, pairs[:, 0], rows[:, :2])
+        np.add.at(row_sums, pairs[:, 1], rows[:, 2:])
+    return float(2.0 / np.sqrt(row_sums.max()))
+
+
+def mass_diagonal(state) -> np.ndarray:
+    """Lumped mass diagonal (6n,), node-major: m, m, m, I_p, I_p, I_p."""
+    return np.repeat(np.stack([state.masses, state.rotary_inertias], axis=1), 3, axis=1).ravel()
+
+
+def exact_time_step(state, tol=1e-10) -> float:
+    """2/ω_max [s], ω_max² the largest eigenvalue of M^{-1/2} K M^{-1/2} (K assembled by bondframe)."""
+    intact = np.flatnonzero(state.bond_intact)
+    if intact.size == 0:
+        return np.inf
+    frame = Frame(state.positions, state.bonds[intact], state.bond_radii[intact],
+                  state.bond_youngs_modulus[intact], state.bond_poisson_ratio[intact],
+                  state.bond_shear_factor[intact])
+    K, _, _ = frame.stiffness_matrix()
+    scale = sp.diags(1.0 / np.sqrt(mass_diagonal(state)))
+    A = (scale @ K.tocsr() @ scale).tocsr()
+    if A.shape[0] <= 600:
+        largest = float(np.linalg.eigvalsh(A.toarray())[-1])
+    else:
+        largest = float(eigsh(A, k=1, which="LA", tol=tol, return_eigenvectors=False)[0])
+    return float(2.0 / np.sqrt(largest))
+
+
+def time_step_estimates(state, exact=False) -> dict:
+    """Every estimate of SPEC 3.2 [s] (``exact=True`` adds the eigenvalue solve)."""
+    out = {"rayleigh": state_rayleigh_time_step(state), **single_dof_time_steps(state),
+           "gershgorin": gershgorin_time_step(state)}
+    if exact:
+        out["exact"] = exact_time_step(state)
+    return out

@@ -11,16 +11,16 @@ a_c = EA/h (columns) and a_b = E_b A/l, x = 24 c_b/l³, c_b = E_b I/(1+Φ_b) (be
 """
 from __future__ import annotations
 
-import warnings
 from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 
-from ..model import ConditioningWarning
+from ..model import DEFAULT_CASE
 from ..section import circular_section, shear_modulus, shear_parameter
 from ..structures import portal_frame
 from .cantilever import tip_deflection
+from .conditioning import attainable_tolerance, solve_cases_noting_conditioning
 from .plotting import plot_error_against_time, pyplot, save_figure
 from .rows import FamilyReport, Row, stopwatch
 
@@ -112,23 +112,16 @@ def fixed_fixed_sway(height=4.0, radius=0.1, load=100e3, youngs_modulus=200e9, p
     return load * height**3 * (1.0 + phi) / (24.0 * youngs_modulus * second_moment)
 
 
-def attainable_tolerance(tolerance, condition_estimate):
-    """max(tolerance, κ·ε): the relative accuracy a backward-stable solve can promise at condition κ."""
-    return max(tolerance, condition_estimate * np.finfo(float).eps)
-
-
 def solve_portal(ratio, subdivisions=1, **inputs):
     """Build and solve: (δ_B, θ_B, base reactions (2, 6), condition estimate, warning text, seconds)."""
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", ConditioningWarning)
-        with stopwatch() as elapsed:
-            frame, ids = portal_frame(ratio, subdivisions, **inputs)
-            result = frame.solve()
-            seconds = elapsed()
-    text = "; ".join(str(w.message) for w in caught if issubclass(w.category, ConditioningWarning))
+    with stopwatch() as elapsed:
+        frame, ids = portal_frame(ratio, subdivisions, **inputs)
+        results, warning = solve_cases_noting_conditioning(frame)
+        seconds = elapsed()
+    result = results[DEFAULT_CASE]
     b = ids["B"]
     return (float(result.displacements[b, 0]), float(result.rotations[b, 2]),
-            result.reactions[[ids["A"], ids["D"]]], result.condition_estimate, text, seconds)
+            result.reactions[[ids["A"], ids["D"]]], result.condition_estimate, warning, seconds)
 
 
 def plot_sway_against_ratio(ratios, computed, reference, limits, path):

@@ -105,9 +105,18 @@ def solve_morley_plate(width, height, rigidities, edges, load, magnitude, refine
 class Extrapolation:
     """Richardson extrapolation of a sequence refined by halving h."""
 
-    value: float          #: extrapolated limit
-    rate: float           #: observed order p (error ∝ h^p)
-    error_estimate: float  #: |limit − finest value| / |limit|, the finest solve's own error
+    value: float           #: extrapolated limit
+    rate: float            #: observed order p (error ∝ h^p)
+    error_estimate: float  #: |limit − finest value| / |limit|: the finest solve's own error
+    spread: float = float("nan")  #: |limit − limit of the previous three| / |limit| (needs four values)
+
+
+def _extrapolate(w1, w2, w3, ratio):
+    d1, d2 = w2 - w1, w3 - w2
+    if d1 == 0 or d2 == 0 or d1 * d2 < 0:
+        raise ValueError(f"refinements {[w1, w2, w3]} do not converge monotonically")
+    rate = float(np.log(d1 / d2) / np.log(ratio))
+    return float(w3 + d2 / (ratio**rate - 1.0)), rate
 
 
 def richardson(values, ratio=2.0):
@@ -115,29 +124,32 @@ def richardson(values, ratio=2.0):
     values = np.asarray(values, float)
     if values.size < 3:
         raise ValueError(f"Richardson extrapolation needs three refinements, got {values.size}")
-    w1, w2, w3 = values[-3:]
-    d1, d2 = w2 - w1, w3 - w2
-    if d1 == 0 or d2 == 0 or d1 * d2 < 0:
-        raise ValueError(f"refinements {values[-3:].tolist()} do not converge monotonically")
-    rate = float(np.log(d1 / d2) / np.log(ratio))
-    limit = float(w3 + d2 / (ratio**rate - 1.0))
-    return Extrapolation(value=limit, rate=rate, error_estimate=abs(limit - w3) / abs(limit))
+    limit, rate = _extrapolate(*values[-3:], ratio)
+    spread = float("nan")
+    if values.size >= 4:
+        spread = abs(limit - _extrapolate(*values[-4:-1], ratio)[0]) / abs(limit)
+    return Extrapolation(value=limit, rate=rate, error_estimate=abs(limit - values[-1]) / abs(limit),
+                         spread=spread)
 
-
-def navier_centre_deflection(width, height, rigidity, load, magnitude, terms=4001):
+def navier_centre_deflection(width, height, rigidities, load, magnitude, terms=4001):
     """Centre deflection of a simply supported rectangle by Navier's double sine series [m].
 
-    Uniform q: w = 16 q/(π⁶ D) Σ sin(mπ/2) sin(nπ/2) / (m n (m²/a² + n²/b²)²);
-    central point P: w = 4 P/(π⁴ D a b) Σ 1/(m²/a² + n²/b²)²; both over odd m, n ≤ ``terms``
-    (Timoshenko & Woinowsky-Krieger §28, §34). The truncated tail is below 1e-7 relative
-    for the default ``terms`` (it falls as 1/terms²).
+    w = Σ p_mn sin(mπ/2) sin(nπ/2) / (π⁴ [D11 (m/a)⁴ + 2 (D12 + 2 D66)(m/a)²(n/b)² + D22 (n/b)⁴])
+    over odd m, n ≤ ``terms``, with p_mn = 16 q/(π² m n) (uniform q) or 4 P/(a b) sin(mπ/2) sin(nπ/2)
+    (central P) (Timoshenko & Woinowsky-Krieger §28, §34; orthotropic: §86). ``rigidities`` is
+    D [N·m] (isotropic) or (D11, D22, D12, D66). The truncated tail is below 1e-7 relative for
+    the default ``terms`` (it falls as 1/terms²).
     """
     _check_choice("load", load, LOADS)
+    if np.ndim(rigidities) == 0:
+        rigidities = (rigidities, rigidities, 0.0, 0.5 * rigidities)   # D12 + 2 D66 = D
+    D11, D22, D12, D66 = (float(v) for v in rigidities)
     odd = np.arange(1, int(terms) + 1, 2, dtype=float)
-    m, n = odd[:, None], odd[None, :]
-    denominator = (m**2 / width**2 + n**2 / height**2) ** 2
+    m, n = odd[:, None] / width, odd[None, :] / height
+    stiffness = np.pi**4 * (D11 * m**4 + 2.0 * (D12 + 2.0 * D66) * m**2 * n**2 + D22 * n**4)
+    sign = (-1.0) ** ((odd - 1) / 2)   # sin(mπ/2) for odd m
     if load == "uniform":
-        sign = ((-1.0) ** ((odd - 1) / 2))
-        total = np.sum(sign[:, None] * sign[None, :] / (m * n * denominator))
-        return float(16.0 * magnitude / (np.pi**6 * rigidity) * total)
-    return float(4.0 * magnitude / (np.pi**4 * rigidity * width * height) * np.sum(1.0 / denominator))
+        pressure = 16.0 * magnitude / (np.pi**2 * np.outer(odd * sign, odd * sign))
+    else:
+        pressure = np.full(stiffness.shape, 4.0 * magnitude / (width * height))
+    return float(np.sum(pressure / stiffness))

@@ -1,0 +1,227 @@
+"""S5 — thin plates as beam grids against Kirchhoff (SPEC 2.1 S5, 2.2).
+
+Square plate a = b = 1 m (the a for which the SPEC's 0.0611 P b²/(E t³) gives 1.222 mm at
+P = 50 N) and the 1.5 : 1 rectangle, t = 5 mm, E = 20 GPa, ν = 0.3; central P = 50 N or
+uniform q = 100 Pa. References: the tabulated α of Timoshenko & Woinowsky-Krieger
+(δ = α P a²/D, α q a⁴/D, three significant figures); Navier's series for the simply supported
+plates (exact to 1e-7); scikit-fem Morley solutions refined by halving h and extrapolated
+(Richardson), with their own error. The plain grid is also compared with the Morley solution
+of *its own* continuum (the orthotropic plate of ``lattice_rigidities``), which it must
+approach: that shows its few per cent are the missing Poisson/twist coupling, not a bug.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..kirchhoff import (isotropic_rigidities, navier_centre_deflection, plate_rigidity, richardson,
+                         solve_morley_plate)
+from ..plates import beam_grid_plate, lattice_rigidities, load_plate, support_edges
+from .rows import FamilyReport, Row, stopwatch
+
+INPUTS = {"width": 1.0, "thickness": 5e-3, "youngs_modulus": 20e9, "poisson_ratio": 0.3}
+POINT_LOAD, PRESSURE = 50.0, 100.0
+QUOTED_CLAMPED_POINT = 1.222e-3   #: SPEC S5: δ = 0.0611 P b²/(E t³) for P = 50 N, a = b = 1 m
+
+#: name: (edges, load, b/a, tabulated α)
+CASES = {
+    "clamped square, central P": ("clamped", "point", 1.0, 0.00560),
+    "clamped square, uniform q": ("clamped", "uniform", 1.0, 0.00126),
+    "SS square, central P": ("simply supported", "point", 1.0, 0.01160),
+    "SS square, uniform q": ("simply supported", "uniform", 1.0, 0.00406),
+    "SS rectangle 1.5:1, uniform q": ("simply supported", "uniform", 1.5, 0.00772),
+}
+GRID_CELLS = {True: (8, 16, 32), False: (4, 8, 16, 32, 64)}
+MORLEY_REFINEMENTS = {True: (1, 2, 3, 4), False: (1, 2, 3, 4, 5, 6)}   #: 4 … 32 or 4 … 128 divisions
+GRID_TOLERANCE = 0.01          #: improved grid at 32 × 32 cells
+TABLE_TOLERANCE = 5e-3         #: converged Morley against the 3-significant-figure α
+OWN_CONTINUUM_TOLERANCE = 0.01  #: plain grid (≥ 32 cells) against Morley of its own orthotropic plate
+GRIDS = {"plain grid": ("plain", "half"), "calibrated grid": ("calibrated", "half"),
+         "plain grid, full edge bonds": ("plain", "full"), "calibrated grid, full edge bonds": ("calibrated", "full")}
+
+
+def magnitude(load):
+    return POINT_LOAD if load == "point" else PRESSURE
+
+
+def tabulated_deflection(alpha, load, shorter_side, rigidity):
+    """δ = α P a²/D or α q a⁴/D [m]."""
+    return alpha * magnitude(load) * shorter_side ** (2 if load == "point" else 4) / rigidity
+
+
+def solve_grid(cells, edges, load, aspect, grid="plain", edge_bonds="half"):
+    """Build, support, load and solve one beam grid → (plate, result, centre deflection [m], seconds)."""
+    with stopwatch() as elapsed:
+        a = INPUTS["width"]
+        plate = beam_grid_plate(a, aspect * a, cells, INPUTS["thickness"], INPUTS["youngs_modulus"],
+                                INPUTS["poisson_ratio"], grid=grid, edge_bonds=edge_bonds)
+        support_edges(plate, edges)
+        load_plate(plate, load, magnitude(load))
+        result = plate.frame.solve(rtol=1e-6)
+        deflection = float(result.displacements[plate.centre_node, 2])
+    return plate, result, deflection, elapsed()
+
+
+def morley_series(edges, load, aspect, rigidities, refinements):
+    """Morley centre deflections over refinements → (list of (cells, w, seconds), Extrapolation)."""
+    a = INPUTS["width"]
+    runs = []
+    for k in refinements:
+        solution = solve_morley_plate(a, aspect * a, rigidities, edges, load, magnitude(load), k)
+        runs.append((solution.cells, solution.centre_deflection, solution.seconds))
+    return runs, richardson([w for _, w, _ in runs])
+
+
+def run(output_dir, quick=False):
+    """All five S5 cases: plain and calibrated grids, Morley convergence; figures into ``output_dir``."""
+    nu = INPUTS["poisson_ratio"]
+    D = float(plate_rigidity(INPUTS["youngs_modulus"], INPUTS["thickness"], nu))
+    a = INPUTS["width"]
+    report = FamilyReport(
+        name="S5", title="Thin plates as beam grids (plain and calibrated) against Kirchhoff",
+        reference="Timoshenko & Woinowsky-Krieger α tables; Navier series (simply supported); "
+                  "scikit-fem Morley, Richardson-extrapolated",
+        inputs={"a [m]": a, "t [m]": INPUTS["thickness"], "E [Pa]": INPUTS["youngs_modulus"], "nu": nu,
+                "D [N m]": D, "P [N]": POINT_LOAD, "q [Pa]": PRESSURE, "f_s": 10.0 / 9.0,
+                "grid cells": list(GRID_CELLS[quick]),
+                "Morley divisions": [2 ** (k + 1) for k in MORLEY_REFINEMENTS[quick]]},
+    )
+    report.remarks.append(
+        f"SPEC quotes δ = 1.222 mm for the clamped square under P = 50 N: α P a²/D with a = 1 m gives "
+        f"{tabulated_deflection(0.0056, 'point', a, D) * 1e3:.4f} mm, so a = b = 1 m.")
+    series, summary = {}, {}
+    plain_limit = np.array(lattice_rigidities(1.0, 1.0 / (1.0 + nu))) * D
+    for name, (edges, load, aspect, alpha) in CASES.items():
+        table = tabulated_deflection(alpha, load, a, D)
+        runs, extrapolated = morley_series(edges, load, aspect, isotropic_rigidities(D, nu), MORLEY_REFINEMENTS[quick])
+        morley_source = (f"Morley {runs[-1][0]}×{runs[-1][0]} Richardson (p = {extrapolated.rate:.2f}, finest "
+                         f"solve error {extrapolated.error_estimate:.1e}, spread {extrapolated.spread:.1e})")
+        report.rows.append(Row(name, "Morley extrapolated δ vs α table", extrapolated.value, table,
+                               sum(s for _, _, s in runs), TABLE_TOLERANCE, "m", f"α = {alpha} (3 s.f.)",
+                               morley_source))
+        best, best_source = extrapolated.value, morley_source
+        if edges == "simply supported":
+            with stopwatch() as elapsed:
+                navier = navier_centre_deflection(a, aspect * a, D, load, magnitude(load))
+            report.rows.append(Row(name, "Morley extrapolated δ vs Navier series", extrapolated.value, navier,
+                                   elapsed(), max(extrapolated.spread, 1e-6), "m", "Navier series",
+                                   "tolerance = the extrapolation's own spread: checks that it is an honest bound"))
+            navier_alpha = navier * D / (magnitude(load) * a ** (2 if load == "point" else 4))
+            best, best_source = navier, f"Navier series (α = {navier_alpha:.6f})"
+        series[(name, "Morley")] = []
+        for cells, w, seconds in runs:
+            row = Row(name, f"Morley {cells}×{cells} δ centre", w, best, seconds, None, "m", best_source,
+                      "mesh divisions per side", cells)
+            report.rows.append(row)
+            series[(name, "Morley")].append(row)
+        summary[name] = (alpha, table, best, best_source)
+        if edges == "simply supported":
+            own_limit = navier_centre_deflection(a, aspect * a, plain_limit, load, magnitude(load))
+            own_source = "Navier series of the orthotropic plate D12 = 0, D66 = D/(2(1+ν))"
+        else:
+            _, own = morley_series(edges, load, aspect, plain_limit, MORLEY_REFINEMENTS[quick])
+            own_limit = own.value
+            own_source = (f"Morley, D12 = 0, D66 = D/(2(1+ν)), Richardson (finest solve error "
+                          f"{own.error_estimate:.1e}, spread {own.spread:.1e})")
+        for label, (grid, edge_bonds) in GRIDS.items():
+            if edge_bonds == "full" and (edges == "clamped" or quick):
+                continue   # clamped edge bonds are fully fixed: the edge rule cannot matter
+            series[(name, label)] = []
+            for cells in GRID_CELLS[quick]:
+                _, result, w, seconds = solve_grid(cells, edges, load, aspect, grid, edge_bonds)
+                improved_32 = grid == "calibrated" and edge_bonds == "half" and cells == 32
+                tolerance = GRID_TOLERANCE if improved_32 else None
+                remark = result.active_dofs
+                if grid == "plain":
+                    remark += "; plain grid lacks Poisson/twist coupling (reported, not checked)"
+                row = Row(name, f"{label} {cells}×{cells} δ centre", w, best, seconds, tolerance, "m",
+                          best_source, remark, cells)
+                report.rows.append(row)
+                series[(name, label)].append(row)
+                report.rows.append(Row(name, f"{label} {cells}×{cells} δ centre vs α table", w, table, seconds,
+                                       tolerance, "m", f"α = {alpha} (3 s.f.)", remark, cells))
+                if label == "plain grid":
+                    report.rows.append(Row(
+                        name, f"plain grid {cells}×{cells} vs its own orthotropic continuum", w, own_limit,
+                        seconds, OWN_CONTINUUM_TOLERANCE if cells >= 32 else None, "m", own_source,
+                        "the plain grid's limit is this plate, not Kirchhoff's", cells))
+    report.remarks += [
+        "The plain grid stores ½D[κxx² + κyy² + 2κxy²/(1+ν)]: no Poisson coupling, twist 1/(1−ν²) too stiff. "
+        "It converges to the orthotropic plate with those rigidities (rows 'own orthotropic continuum'), "
+        "softer than Kirchhoff by the amounts in the 'plain grid' rows.",
+        "The source (SPEC 8) reports −6.9 % … −4.4 % for the clamped centre load; this grid is softer "
+        "(+) than Kirchhoff: with D12 + 2 D66 = 0.77 D instead of D it cannot be stiffer.",
+        "Calibrated grid: diagonals with bending √2 ν D Δ and no torsion, axis bonds (1−ν) D Δ and torsion "
+        "(1−3ν) D Δ reproduce the plate energy of every constant curvature exactly (docs/plates.md).",
+        "Edge bonds carry half properties (strip Δ/2); 'full edge bonds' rows measure the alternative on the "
+        "simply supported plates, where edge-bond torsion matters.",
+        "Uniform q is lumped to every node on its tributary area (q Δ² inside, half on edges, a quarter at "
+        "corners); loads on supported nodes go to the reactions.",
+    ]
+    report.remarks += [f"{name}: tabulated α = {alpha} is {(table / best - 1) * 100:+.2f} % off the best reference "
+                       f"({source})" for name, (alpha, table, best, source) in summary.items()]
+    if output_dir is not None:
+        output = Path(output_dir)
+        output.mkdir(parents=True, exist_ok=True)
+        report.figures.append(plot_panels(series, "size", output / "s5_convergence.png"))
+        report.figures.append(plot_panels(series, "seconds", output / "s5_error_vs_time.png"))
+        plate, result, _, _ = solve_grid(16 if quick else 32, "clamped", "uniform", 1.0, "calibrated")
+        report.figures.append(draw_deflection(plate, result, output / "s5_deformed.png",
+                                              "calibrated 32×32 grid, clamped square, uniform q"
+                                              if not quick else "calibrated 16×16 grid, clamped square, uniform q"))
+    return report
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_panels(series, x, path):
+    """One panel per case: |relative error| against cells (``x="size"``) or seconds (``x="seconds"``)."""
+    plt = _pyplot()
+    cases = list(dict.fromkeys(case for case, _ in series))
+    figure, axes = plt.subplots(2, 3, figsize=(13, 7.5))
+    for panel, case in zip(axes.ravel(), cases):
+        for (name, label), rows in series.items():
+            if name != case:
+                continue
+            xs = [getattr(row, x) for row in rows]
+            errors = np.maximum(np.abs([row.relative_error for row in rows]), 1e-7)
+            panel.loglog(xs, errors, "o-" if "Morley" not in label else "s--", label=label, markersize=4)
+        panel.axhline(GRID_TOLERANCE, color="grey", linestyle=":", linewidth=1)
+        panel.set_title(case, fontsize=9)
+        panel.set_xlabel("cells (mesh divisions) per side" if x == "size" else "wall time [s]")
+        panel.set_ylabel("|relative error| vs best reference")
+        panel.grid(True, which="both", alpha=0.3)
+    axes.ravel()[0].legend(fontsize=7)
+    axes.ravel()[-1].axis("off")
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+    return Path(path)
+
+
+def draw_deflection(plate, result, path, title=""):
+    """Surface of the deflection w(x, y) [mm] at the grid nodes."""
+    plt = _pyplot()
+    ea, eb = plate.cells
+    x = plate.frame.nodes[:, 0].reshape(eb + 1, ea + 1)
+    y = plate.frame.nodes[:, 1].reshape(eb + 1, ea + 1)
+    w = result.displacements[:, 2].reshape(eb + 1, ea + 1) * 1e3
+    figure = plt.figure(figsize=(6.4, 4.8))
+    axes = figure.add_subplot(projection="3d")
+    axes.plot_surface(x, y, w, cmap="viridis", linewidth=0.2, edgecolor="k")
+    axes.set_xlabel("x [m]")
+    axes.set_ylabel("y [m]")
+    axes.set_zlabel("w [mm]")
+    axes.set_title(title, fontsize=9)
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+    return Path(path)

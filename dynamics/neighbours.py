@@ -1,0 +1,153 @@
+"""Neighbour search for the contact list: cell list with a Verlet skin (SPEC 3.4).
+
+A pair (A, B), A < B, is a *candidate* when |P_B − P_A| < r_A + r_B + s (s = skin, m).
+The list stays valid — every pair that can touch is in it — until some particle has
+moved more than s/2 since the build; only then is it rebuilt. Pairs joined by an intact
+bond are masked per step (``bonded_and_intact``), so a bond that breaks between two
+builds turns into an ordinary contact at once.
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from .state import per_particle
+
+
+def _cell_sort(positions, cell_size, max_cells):
+    """Cells of edge ≥ ``cell_size`` over the bounding box: (cell (n, 3), shape (3,), start offsets, members)."""
+    lower = positions.min(axis=0)
+    extent = positions.max(axis=0) - lower
+    shape = np.maximum(1, (extent / cell_size).astype(np.int64))
+    while np.prod(shape) > max_cells:            # sparse clouds: fewer, larger cells
+        shape = np.maximum(1, shape // 2)
+    width = np.where(extent > 0, extent / shape, 1.0)
+    cell = np.minimum((positions - lower) / width, shape - 1).astype(np.int64)
+    linear = np.ravel_multi_index(cell.T, shape)
+    members = np.argsort(linear, kind="stable")
+    start = np.searchsorted(linear[members], np.arange(np.prod(shape) + 1))
+    return cell, shape, start, members
+
+
+@numba.njit(cache=True)
+def _pairs_from_cells(positions, radii, skin, cell, shape, start, members):
+    """Candidate pairs (p, 2), A < B, from the 27 cells around each particle; two sweeps (count, fill)."""
+    n = positions.shape[0]
+    counts = np.zeros(n, np.int64)
+    offsets = np.zeros(n + 1, np.int64)
+    pairs = np.empty((0, 2), np.int64)
+    filled = np.zeros(n, np.int64)
+    for sweep in range(2):
+        if sweep == 1:
+            for i in range(n):
+                offsets[i + 1] = offsets[i] + counts[i]
+            pairs = np.empty((offsets[n], 2), np.int64)
+            filled[:] = offsets[:n]
+        for a in range(n):
+            for cx in range(max(cell[a, 0] - 1, 0), min(cell[a, 0] + 2, shape[0])):
+                for cy in range(max(cell[a, 1] - 1, 0), min(cell[a, 1] + 2, shape[1])):
+                    for cz in range(max(cell[a, 2] - 1, 0), min(cell[a, 2] + 2, shape[2])):
+                        c = (cx * shape[1] + cy) * shape[2] + cz
+                        for slot in range(start[c], start[c + 1]):
+                            b = members[slot]
+                            if b <= a:
+                                continue
+                            reach = radii[a] + radii[b] + skin
+                            d2 = 0.0
+                            for k in range(3):
+                                d2 += (positions[b, k] - positions[a, k]) ** 2
+                            if d2 < reach * reach:
+                                if sweep == 0:
+                                    counts[a] += 1
+                                else:
+                                    pairs[filled[a], 0] = a
+                                    pairs[filled[a], 1] = b
+                                    filled[a] += 1
+    for a in range(n):                     # lexicographic order (A, B)
+        pairs[offsets[a]:offsets[a + 1], 1] = np.sort(pairs[offsets[a]:offsets[a + 1], 1])
+    return pairs
+
+
+def candidate_pairs(positions, radii, skin):
+    """Pairs (p, 2) int64, A < B, sorted, with |P_B − P_A| < r_A + r_B + skin (m)."""
+    positions = np.ascontiguousarray(positions, float)
+    if positions.ndim != 2 or positions.shape[1] != 3:
+        raise ValueError(f"positions must have shape (n, 3); got {positions.shape}")
+    radii = per_particle("radius", radii, len(positions))
+    bad = np.flatnonzero(~np.all(np.isfinite(positions), axis=1))
+    if len(bad):
+        raise ValueError(f"particle {int(bad[0])} has a non-finite position {positions[bad[0]].tolist()}")
+    if not (math.isfinite(skin) and skin >= 0):
+        raise ValueError(f"skin must be a finite distance ≥ 0 in m; got {skin}")
+    if len(positions) < 2:
+        return np.zeros((0, 2), np.int64)
+    cell, shape, start, members = _cell_sort(positions, 2.0 * radii.max() + skin, 8 * len(positions) + 27)
+    return _pairs_from_cells(positions, radii, float(skin), cell, shape, start, members)
+
+
+def bond_index_of_pairs(pairs, bonds, n_particles):
+    """For each pair, the index of a bond joining the same two particles, −1 if none."""
+    index = np.full(len(pairs), -1, np.int64)
+    bonds = np.asarray(bonds, np.int64).reshape(-1, 2)
+    if len(bonds) == 0 or len(pairs) == 0:
+        return index
+    bond_keys = np.minimum(bonds[:, 0], bonds[:, 1]) * n_particles + np.maximum(bonds[:, 0], bonds[:, 1])
+    order = np.argsort(bond_keys, kind="stable")
+    sorted_keys = bond_keys[order]
+    pair_keys = pairs[:, 0] * n_particles + pairs[:, 1]
+    where = np.minimum(np.searchsorted(sorted_keys, pair_keys), len(sorted_keys) - 1)
+    found = sorted_keys[where] == pair_keys
+    index[found] = order[where[found]]
+    return index
+
+
+class NeighbourList:
+    """Verlet list of candidate contact pairs, rebuilt only when a particle moved > skin/2."""
+
+    def __init__(self, skin):
+        if not (math.isfinite(skin) and skin >= 0):
+            raise ValueError(f"skin must be a finite distance ≥ 0 in m; got {skin}")
+        self.skin = float(skin)
+        self.pairs = np.zeros((0, 2), np.int64)
+        self.bond_index = np.zeros(0, np.int64)
+        self.builds = 0
+        self._reference_positions = None
+        self._radii = None
+        self._bonds = None
+
+    def invalidate(self):
+        """Force a rebuild at the next ``update``."""
+        self._reference_positions = None
+
+    def needs_rebuild(self, positions, radii, bonds):
+        """True when the list may miss a pair: first call, changed particles/bonds, or a move > skin/2."""
+        if self._reference_positions is None or positions.shape != self._reference_positions.shape:
+            return True
+        if not np.array_equal(radii, self._radii) or not np.array_equal(bonds, self._bonds):
+            return True
+        moved2 = np.max(np.einsum("ij,ij->i", positions - self._reference_positions,
+                                  positions - self._reference_positions), initial=0.0)
+        return bool(moved2 > (0.5 * self.skin) ** 2) or not np.isfinite(moved2)
+
+    def update(self, positions, radii, bonds):
+        """Rebuild if needed; returns True when the list was rebuilt."""
+        bonds = np.asarray(bonds, np.int64).reshape(-1, 2)
+        if not self.needs_rebuild(positions, radii, bonds):
+            return False
+        self.pairs = candidate_pairs(positions, radii, self.skin)
+        self.bond_index = bond_index_of_pairs(self.pairs, bonds, len(radii))
+        self._reference_positions = np.array(positions, float)
+        self._radii = np.array(radii, float)
+        self._bonds = bonds.copy()
+        self.builds += 1
+        return True
+
+    def bonded_and_intact(self, bond_intact):
+        """(p,) bool: candidate pairs joined by an intact bond (excluded from contact)."""
+        bond_intact = np.asarray(bond_intact, bool)
+        excluded = np.zeros(len(self.pairs), bool)
+        bonded = self.bond_index >= 0
+        excluded[bonded] = bond_intact[self.bond_index[bonded]]
+        return excluded

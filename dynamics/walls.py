@@ -1,0 +1,275 @@
+"""Rigid walls: planes with a prescribed velocity (platens) and a cylindrical mould (SPEC 3, 3.4, 4.2).
+
+A particle touches a wall when its overlap δ_n = r − (distance from the centre to the
+wall surface) is positive. The contact obeys the Hertz–Mindlin law of
+``dynamics.contacts.hertz_mindlin_law`` with the wall as body B: r* = r (wall r → ∞),
+m* = m (wall mass → ∞), 1/E* = (1−ν²)/E + (1−ν_w²)/E_w (E_w = inf: rigid), lever arm
+r − δ_n, relative velocity = wall velocity − particle contact-point velocity.
+
+Each wall records, every step, the total force the particles exert on it (N), the
+largest overlap (m, for h = gap + max overlaps, SPEC 4.3) and the number of contacts.
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from .contacts import cross, damping_ratio, hertz_mindlin_law, rolling_resistance
+
+
+@numba.njit(cache=True)
+def _wall_forces(touching, normals, overlaps, wall_velocity, velocities, angular_velocities, radii,
+                 masses, youngs_modulus, poisson_ratio, type_id, wall_youngs, wall_poisson, damping,
+                 friction, rolling, tangential_displacement, dt, forces, moments):
+    """Add wall contact forces for the ``touching`` particles; returns the force on the wall (3,)."""
+    wall_force = np.zeros(3)
+    relative_velocity = np.empty(3)
+    wall_compliance = (1.0 - wall_poisson**2) / wall_youngs
+    wall_shear_compliance = 2.0 * (2.0 - wall_poisson) * (1.0 + wall_poisson) / wall_youngs
+    for q in range(touching.shape[0]):
+        i = touching[q]
+        normal = normals[q]
+        overlap = overlaps[q]
+        lever = radii[i] - overlap
+        spin = cross(angular_velocities[i], normal)
+        for k in range(3):
+            relative_velocity[k] = wall_velocity[k] - (velocities[i, k] + lever * spin[k])
+        e, nu = youngs_modulus[i], poisson_ratio[i]
+        youngs_star = 1.0 / ((1.0 - nu * nu) / e + wall_compliance)
+        shear_star = 1.0 / (2.0 * (2.0 - nu) * (1.0 + nu) / e + wall_shear_compliance)
+        t = type_id[i]
+        normal_force, tangential_force, displacement = hertz_mindlin_law(
+            overlap, normal, relative_velocity, tangential_displacement[i], youngs_star, shear_star,
+            radii[i], masses[i], damping[t], friction[t], dt)
+        moment = cross(normal, tangential_force)
+        torque = rolling_resistance(rolling[t], normal_force, radii[i], angular_velocities[i])
+        for k in range(3):
+            force_on_wall = normal_force * normal[k] + tangential_force[k]
+            forces[i, k] -= force_on_wall
+            wall_force[k] += force_on_wall
+            moments[i, k] += -lever * moment[k] + torque[k]
+            tangential_displacement[i, k] = displacement[k]
+    return wall_force
+
+
+def _per_type(value, n_types, what):
+    """A scalar or a (k,) array indexed by particle type → (k,) float array."""
+    array = np.asarray(value, float)
+    if array.ndim == 0:
+        return np.full(n_types, float(array))
+    if array.ndim != 1 or len(array) < n_types:
+        raise ValueError(f"wall {what} must be a scalar or one value per particle type ({n_types}); "
+                         f"got shape {array.shape}")
+    return array
+
+
+def _finite_vector(vector, what):
+    vector = np.asarray(vector, float).reshape(3).copy()
+    if not np.all(np.isfinite(vector)):
+        raise ValueError(f"{what} must be finite; got {vector.tolist()}")
+    return vector
+
+
+def _unit(vector, what):
+    vector = np.asarray(vector, float).reshape(3)
+    length = np.linalg.norm(vector)
+    if not np.isfinite(length) or length == 0:
+        raise ValueError(f"{what} must be a finite non-zero 3-vector; got {vector.tolist()}")
+    return vector / length
+
+
+class _Record:
+    """Growable per-step record of one wall: time (s), force (N, 3), max overlap (m), contacts."""
+
+    def __init__(self):
+        self._data = np.zeros((0, 6))
+        self._length = 0
+
+    def append(self, time, force, max_overlap, contacts):
+        if self._length == len(self._data):
+            grown = np.zeros((max(1024, 2 * len(self._data)), 6))
+            grown[: self._length] = self._data[: self._length]
+            self._data = grown
+        self._data[self._length] = (time, *force, max_overlap, contacts)
+        self._length += 1
+
+    def arrays(self):
+        data = self._data[: self._length]
+        return {"time": data[:, 0].copy(), "force": data[:, 1:4].copy(),
+                "max_overlap": data[:, 4].copy(), "contacts": data[:, 5].astype(np.int64)}
+
+    def load(self, arrays):
+        time = np.asarray(arrays["time"], float)
+        self._data = np.column_stack([time, np.asarray(arrays["force"], float).reshape(-1, 3),
+                                      np.asarray(arrays["max_overlap"], float), np.asarray(arrays["contacts"], float)])
+        self._length = len(time)
+
+
+class _Wall:
+    """Common part of the walls: material, contact history, force record."""
+
+    name = "wall"
+
+    def __init__(self, youngs_modulus, poisson_ratio, restitution, sliding_friction, rolling_friction, name):
+        if not (youngs_modulus > 0):
+            raise ValueError(f"wall {name!r}: youngs_modulus must be > 0 (inf for rigid); got {youngs_modulus}")
+        if not (-1.0 < poisson_ratio < 0.5):
+            raise ValueError(f"wall {name!r}: poisson_ratio must lie in (−1, 0.5); got {poisson_ratio}")
+        self.name = name
+        self.youngs_modulus = float(youngs_modulus)
+        self.poisson_ratio = float(poisson_ratio)
+        self.restitution = restitution
+        self.sliding_friction = sliding_friction
+        self.rolling_friction = rolling_friction
+        damping_ratio(restitution)   # validates now, with the wall's name in the traceback
+        self._tables = None
+        self._tangential_displacement = None
+        self._pending = None
+        self.velocity = np.zeros(3)     #: wall velocity (m/s)
+        self._record = _Record()
+        self.force = np.zeros(3)        #: force of the particles on the wall in the last step (N)
+        self.max_overlap = 0.0          #: largest particle overlap with the wall in the last step (m)
+        self.contacts = 0               #: number of particles touching the wall in the last step
+
+    def _geometry(self, positions, radii):
+        """(touching indices, unit normals from particle to wall, overlaps) — per wall type."""
+        raise NotImplementedError
+
+    def _prepare(self, state):
+        n = len(state.radii)
+        n_types = int(np.max(state.type_id)) + 1 if n else 1
+        friction = _per_type(self.sliding_friction, n_types, "sliding_friction")
+        rolling = _per_type(self.rolling_friction, n_types, "rolling_friction")
+        for what, values in (("sliding_friction", friction), ("rolling_friction", rolling)):
+            if np.any(~np.isfinite(values)) or np.any(values < 0):
+                raise ValueError(f"wall {self.name!r}: {what} must be finite and ≥ 0; got {values.tolist()}")
+        self._tables = (damping_ratio(_per_type(self.restitution, n_types, "restitution")), friction, rolling)
+        if self._tangential_displacement is None or len(self._tangential_displacement) != n:
+            self._tangential_displacement = np.zeros((n, 3))
+        if self._pending is not None:
+            particles, values = self._pending
+            if len(particles) and (particles.min() < 0 or particles.max() >= n):
+                raise ValueError(f"wall {self.name!r}: history names particle {int(particles.max())} "
+                                 f"but the state has {n}")
+            self._tangential_displacement[:] = 0.0
+            self._tangential_displacement[particles] = values
+            self._pending = None
+
+    def add_forces(self, state, dt, forces, moments):
+        """Add wall contact forces (N) and moments (N m); record the force on the wall."""
+        if self._tables is None:
+            self._prepare(state)
+        touching, normals, overlaps = self._geometry(state.positions, state.radii)
+        history = self._tangential_displacement
+        not_touching = np.ones(len(history), bool)
+        not_touching[touching] = False
+        history[not_touching] = 0.0
+        damping, friction, rolling = self._tables
+        force = _wall_forces(touching, normals, overlaps, np.asarray(self.velocity, float), state.velocities,
+                             state.angular_velocities, state.radii, state.masses, state.youngs_modulus,
+                             state.poisson_ratio, np.asarray(state.type_id, np.int64), self.youngs_modulus,
+                             self.poisson_ratio, damping, friction, rolling, history, float(dt), forces, moments)
+        self.force = force
+        self.max_overlap = float(np.max(overlaps, initial=0.0))
+        self.contacts = len(touching)
+        if dt > 0:          # the engine's initial evaluation (Δt = 0) is not a step
+            self._record.append(state.time, force, self.max_overlap, self.contacts)
+
+    def after_step(self, state, dt):
+        """Rigid walls do not move unless a subclass says so."""
+
+    @property
+    def record(self):
+        """Per-step arrays: time (s), force (N, (k, 3)), max_overlap (m), contacts."""
+        return self._record.arrays()
+
+    def get_history(self):
+        """Checkpoint arrays: touching particles' δ_t, the wall position and the force record."""
+        history = self._tangential_displacement
+        if history is None:
+            particles = np.zeros(0, np.int64)
+            values = np.zeros((0, 3))
+        else:
+            particles = np.flatnonzero(np.any(history != 0.0, axis=1))
+            values = history[particles].copy()
+        out = {"particles": particles, "tangential_displacement": values, "position": self._position().copy()}
+        out.update({f"record_{key}": value for key, value in self.record.items()})
+        return out
+
+    def set_history(self, history):
+        """Restore ``get_history()`` arrays (needs the particle count at the next step)."""
+        particles = np.asarray(history["particles"], np.int64)
+        values = np.asarray(history["tangential_displacement"], float).reshape(-1, 3)
+        if len(particles) != len(values):
+            raise ValueError(f"wall {self.name!r}: {len(particles)} particles but {len(values)} displacements")
+        self._pending = (particles, values)
+        self._set_position(np.asarray(history["position"], float))
+        self._record.load({key[len("record_"):]: value for key, value in history.items() if key.startswith("record_")})
+        self._tables = None
+
+
+class PlaneWall(_Wall):
+    """Rigid plane through ``point`` (m) with unit ``normal`` pointing to the particles' side.
+
+    ``velocity`` (m/s) is prescribed: ``after_step`` moves the plane by velocity·Δt (a platen).
+    ``normal_force`` is the compressive force of the particles on the plane (N, ≥ 0 when pressed).
+    """
+
+    def __init__(self, point, normal, velocity=(0.0, 0.0, 0.0), youngs_modulus=np.inf, poisson_ratio=0.0,
+                 restitution=0.5, sliding_friction=1.0, rolling_friction=0.0, name="plane"):
+        super().__init__(youngs_modulus, poisson_ratio, restitution, sliding_friction, rolling_friction, name)
+        self.point = _finite_vector(point, f"wall {name!r}: point")
+        self.normal = _unit(normal, f"wall {name!r}: normal")
+        self.velocity = _finite_vector(velocity, f"wall {name!r}: velocity")
+
+    @property
+    def normal_force(self):
+        return float(-self.force @ self.normal)
+
+    def _geometry(self, positions, radii):
+        overlaps = radii - (positions - self.point) @ self.normal
+        touching = np.flatnonzero(overlaps > 0)
+        normals = np.broadcast_to(-self.normal, (len(touching), 3))
+        return touching, np.ascontiguousarray(normals), overlaps[touching]
+
+    def after_step(self, state, dt):
+        """Move the plane with its prescribed velocity: point ← point + v Δt."""
+        self.point += self.velocity * dt
+
+    def _position(self):
+        return self.point
+
+    def _set_position(self, position):
+        self.point = position.reshape(3).copy()
+
+
+class CylinderWall(_Wall):
+    """Rigid cylindrical mould (particles inside): axis through ``axis_point`` along ``axis_direction``, radius in m."""
+
+    def __init__(self, axis_point, axis_direction, radius, youngs_modulus=np.inf, poisson_ratio=0.0,
+                 restitution=0.5, sliding_friction=1.0, rolling_friction=0.0, name="cylinder"):
+        super().__init__(youngs_modulus, poisson_ratio, restitution, sliding_friction, rolling_friction, name)
+        self.axis_point = _finite_vector(axis_point, f"wall {name!r}: axis_point")
+        self.axis_direction = _unit(axis_direction, f"wall {name!r}: axis_direction")
+        if not (np.isfinite(radius) and radius > 0):
+            raise ValueError(f"wall {name!r}: radius must be finite and > 0; got {radius}")
+        self.radius = float(radius)
+
+    def _geometry(self, positions, radii):
+        relative = positions - self.axis_point
+        radial = relative - np.outer(relative @ self.axis_direction, self.axis_direction)
+        distance = np.sqrt(np.einsum("ij,ij->i", radial, radial))
+        overlaps = distance + radii - self.radius
+        touching = np.flatnonzero(overlaps > 0)
+        on_axis = touching[distance[touching] == 0]
+        if len(on_axis):
+            raise ValueError(f"wall {self.name!r}: particle {int(on_axis[0])} sits on the axis and is wider "
+                             f"than the mould (r = {radii[on_axis[0]]} m ≥ R = {self.radius} m)")
+        normals = radial[touching] / distance[touching, None]
+        return touching, normals, overlaps[touching]
+
+    def _position(self):
+        return self.axis_point
+
+    def _set_position(self, position):
+        self.axis_point = position.reshape(3).copy()

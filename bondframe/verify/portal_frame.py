@@ -70,7 +70,7 @@ def sway_closed_form(ratio, height=4.0, span=4.0, radius=0.1, load=100e3, youngs
     antisymmetric = load / (2.0 * (k1 - k2**2 / s))
     symmetric = load / (2.0 * (k1 + 2.0 * a_b - k2**2 / (k3 + beam_rotation)))
     rotation = -k2 * antisymmetric / s - k2 * symmetric / (k3 + beam_rotation)
-    return PortalSway(antisymmetric + symmetric, rotation, antisymmetric, symmetric)
+    return PortalSway(float(antisymmetric + symmetric), float(rotation), float(antisymmetric), float(symmetric))
 
 
 def joint_stiffness(ratio, height=4.0, span=4.0, radius=0.1, youngs_modulus=200e9, poisson_ratio=0.3,

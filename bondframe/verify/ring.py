@@ -124,7 +124,10 @@ def plot_effects(particles, polygon, curved, roark, path):
     n = np.asarray(particles, float)
     for index, name in enumerate(("horizontal", "vertical")):
         total = np.abs([p[index] / roark[index] - 1 for p in polygon])
-        axes.loglog(n, total, "o-", label=f"ΔD_{name[0]}: bonded ring (= polygon) vs Roark")
+        axes.loglog(n, total, "o-", color=f"C{index}", label=f"ΔD_{name[0]}: bonded ring (= polygon) vs Roark")
+        alone = np.abs([p[index] / curved[index] - 1 for p in polygon])
+        axes.loglog(n, alone, "s--", color=f"C{index}", markersize=3,
+                    label=f"ΔD_{name[0]}: polygon effect alone (vs ring with axial + shear)")
     for index, name in enumerate(("horizontal", "vertical")):
         axes.axhline(abs(curved[index] / roark[index] - 1), linestyle=":", color=f"C{index}", linewidth=1,
                      label=f"ΔD_{name[0]}: axial + shear effect alone (n → ∞)")

@@ -205,3 +205,15 @@ def test_quick_family_passes(tmp_path):
     assert all(path.exists() for path in report.figures)
     checked = [row for row in report.rows if row.tolerance is not None and "calibrated grid 32" in row.quantity]
     assert len(checked) == 10
+
+
+def test_example_runs_and_is_within_one_percent(tmp_path):
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "examples" / "s5_plate.py"
+    spec = importlib.util.spec_from_file_location("s5_plate_example", path)
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    deflection, reference, picture = example.main(16, tmp_path / "pictures" / "plate.png")
+    assert deflection == pytest.approx(reference, rel=0.01) and picture.exists()

@@ -202,9 +202,11 @@ def plot_panels(series, x, path):
     axes.ravel()[0].legend(fontsize=7)
     axes.ravel()[-1].axis("off")
     figure.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(path, dpi=110)
     plt.close(figure)
-    return Path(path)
+    return path
 
 
 def draw_deflection(plate, result, path, title=""):
@@ -222,6 +224,8 @@ def draw_deflection(plate, result, path, title=""):
     axes.set_zlabel("w [mm]")
     axes.set_title(title, fontsize=9)
     figure.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(path, dpi=110)
     plt.close(figure)
-    return Path(path)
+    return path

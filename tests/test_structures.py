@@ -249,3 +249,27 @@ def test_s6_three_dimensional_solve_gives_the_planar_answer():
     planar = diameters(32)[0][1.0]
     full = diameters(32, dofs="3d")[0][1.0]
     assert np.allclose(full, planar, rtol=1e-9)
+
+
+# ------------------------------------------------------------------------ examples
+def load_example(name):
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "examples" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_examples_reproduce_the_closed_forms(tmp_path):
+    deflections, reference, picture = load_example("s2_simply_supported_beam").main(tmp_path / "s2.png", (3, 17))
+    assert all(d == pytest.approx(beam_deflection_by_hand(), rel=1e-9) for d in deflections.values())
+    tips, _, _ = load_example("s3_cantilever").main(tmp_path / "s3.png", (2, 5))
+    assert all(t == pytest.approx(cantilever_by_hand(), rel=1e-9) for t in tips.values())
+    sways, _, _ = load_example("s4_portal_frame").main(tmp_path / "s4.png", (1e-2, 1.0, 1e2), 2)
+    assert all(sways[r] == pytest.approx(exact_rational_sway(r), rel=1e-9) for r in sways)
+    changes, roark, _, _ = load_example("s6_ring").main(tmp_path / "s6.png", (16, 64))
+    assert changes[64] == pytest.approx(roark, rel=5e-3)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s2.png", "s3.png", "s4.png", "s6.png"]

@@ -57,3 +57,32 @@ def save_figure(figure, path):
     figure.savefig(path, dpi=120)
     plt.close(figure)
     return path
+
+
+def draw_deformed(axes, result, magnification=None, points=21, plane=(0, 1)):
+    """Undeformed (grey) and magnified deformed centre lines of every bond, projected on ``plane``.
+
+    Deformed line = undeformed + magnification · (``result.diagrams().positions`` − undeformed),
+    the exact Timoshenko deflection between the particles. ``magnification`` None: the largest
+    displacement is drawn as 10 % of the structure's size. Returns the magnification used.
+    """
+    frame = result.frame
+    shape = result.diagrams(points=points)
+    start, end = frame.nodes[frame.bonds[:, 0]], frame.nodes[frame.bonds[:, 1]]
+    straight = start[:, None, :] + shape.s[None, :, None] * (end - start)[:, None, :]
+    moved = shape.positions - straight
+    if magnification is None:
+        largest = np.abs(moved).max()
+        magnification = 0.1 * np.ptp(frame.nodes, axis=0).max() / largest if largest > 0 else 1.0
+    drawn = straight + magnification * moved
+    i, j = plane
+    for line in straight:
+        axes.plot(line[:, i], line[:, j], color="0.75", linewidth=1)
+    for line in drawn:
+        axes.plot(line[:, i], line[:, j], color="C0", linewidth=1.5)
+    axes.plot(frame.nodes[:, i] + magnification * result.displacements[:, i],
+              frame.nodes[:, j] + magnification * result.displacements[:, j], "o", color="C1", markersize=3)
+    axes.set_aspect("equal", adjustable="datalim")
+    axes.set_xlabel("xyz"[i] + " [m]")
+    axes.set_ylabel("xyz"[j] + " [m]")
+    return magnification

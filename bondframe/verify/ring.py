@@ -157,7 +157,7 @@ def run(output_dir, quick=False):
         changes, reaction, condition, warning, seconds = solve_ring(n, loads, **INPUTS)
         polygon = polygon_ring(n, unit, **INPUTS)
         polygons.append(polygon)
-        case = f"S6 {n} particles, {n} bonds"
+        case = f"S6 {n} particles, {n} bonds, W = 1 N"
         if warning:
             warned.append(n)
         exact = attainable_tolerance(EXACT_TOLERANCE, condition)
@@ -166,13 +166,13 @@ def run(output_dir, quick=False):
             noted += f"; tolerance κ·ε = {exact:.1e}"
         for index, axis in enumerate(("h", "v")):
             computed = changes[unit][index]
-            rows.append(Row(case, f"ΔD_{axis} (W = 1 N)", computed, roark[index], seconds,
+            rows.append(Row(case, f"ΔD_{axis} vs Roark", computed, roark[index], seconds,
                             ROARK_TOLERANCE if n >= 64 else None, "m", roark_source,
                             "" if n >= 64 else "coarse polygon: reported, not checked", size=n))
             series[f"ΔD_{axis} vs Roark"].append(rows[-1])
-            rows.append(Row(case, f"ΔD_{axis} (W = 1 N) vs ring with axial + shear", computed, curved[index],
+            rows.append(Row(case, f"ΔD_{axis} vs axial+shear ring", computed, curved[index],
                             seconds, None, "m", curved_source, "polygon effect alone (reported)", size=n))
-            rows.append(Row(case, f"ΔD_{axis} (W = 1 N) vs discrete polygon", computed, polygon[index], seconds,
+            rows.append(Row(case, f"ΔD_{axis} vs exact polygon", computed, polygon[index], seconds,
                             exact, "m", polygon_source, noted, size=n))
             series[f"ΔD_{axis} vs polygon"].append(rows[-1])
         rows.append(Row(case, "max |support reaction| / W", reaction, 0.0, seconds, REACTION_TOLERANCE, "",
@@ -181,7 +181,7 @@ def run(output_dir, quick=False):
             for w in LOADS:
                 reference = roark_thin_ring(w, **INPUTS)
                 for index, axis in enumerate(("h", "v")):
-                    rows.append(Row(f"S6 64 particles, W = {w:g} N", f"ΔD_{axis}", changes[w][index],
+                    rows.append(Row(f"S6 64 particles, W = {w:g} N", f"ΔD_{axis} vs Roark", changes[w][index],
                                     reference[index], seconds, ROARK_TOLERANCE, "m", roark_source,
                                     "linear: the same relative error for every W"))
     figures = [plot_error_against_time(series, output_dir / "s6_error_vs_time.png",

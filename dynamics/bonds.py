@@ -146,7 +146,7 @@ def utilisation(state: State) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------- kernels
-@njit(cache=True, fastmath=False)
+@njit(cache=True, error_model="numpy")
 def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces, terms,
                  midpoint, breakable, strengths, radii, time, break_time, break_mode, end_loads):
     """One bond, steps 1–5 of SPEC 3.3; returns 1 if it broke in this step."""
@@ -282,7 +282,8 @@ def _serial_and_parallel(function):
     serial = types.FunctionType(function.__code__, function.__globals__, function.__name__ + "_serial",
                                 function.__defaults__, function.__closure__)
     serial.__qualname__ = function.__qualname__ + "_serial"
-    return njit(cache=True)(serial), njit(cache=True, parallel=True)(function)
+    return (njit(cache=True, error_model="numpy")(serial),
+            njit(cache=True, parallel=True, error_model="numpy")(function))
 
 
 def _update_bonds(positions, velocities, angular_velocities, dt, bonds, intact, frames, forces, terms,
@@ -358,11 +359,11 @@ class BondForces:
             self.break_events.append((float(state.time), int(bond), int(state.bond_break_mode[bond]),
                                       float(point[0]), float(point[1]), float(point[2])))
 
-    def history(self) -> dict:
+    def get_history(self) -> dict:
         """Arrays the checkpoint must keep (the broken-bond log)."""
         return {"break_events": np.array(self.break_events, float).reshape(-1, 6)}
 
-    def restore(self, history: dict):
+    def set_history(self, history: dict):
         events = np.asarray(history.get("break_events", np.zeros((0, 6))))
         self.break_events = [(float(t), int(b), int(m), float(x), float(y), float(z)) for t, b, m, x, y, z in events]
 

@@ -3,7 +3,7 @@
 A component is any object with ``name`` and ``add_forces(state, dt, forces, moments)``
 adding into the (n, 3) arrays; optional ``before_step(state, dt)`` (drivers that set
 prescribed velocities), ``after_step(state, dt)``, ``acts_on_resultant`` (run last,
-e.g. damping), ``history()`` / ``restore(dict)`` (checkpointed state).
+e.g. damping), ``get_history()`` / ``set_history(dict)`` (state kept in checkpoints).
 """
 from __future__ import annotations
 
@@ -25,14 +25,15 @@ class Engine:
 
     time_step [s] must not exceed the guaranteed (Gershgorin) bound of the bonds unless
     ``force=True`` (then it warns); ``stability_bound`` overrides the bound (e.g. the exact
-    2/ω_max from ``timestep.exact_time_step``). With contacts (a component named
-    ``"contacts"``) a Δt above the Rayleigh estimate warns. Every ``check_every`` steps the
+    2/ω_max from ``timestep.exact_time_step``). With contacts (a component whose name
+    contains ``"contact"``) a Δt above the Rayleigh estimate warns. Every ``check_every`` steps the
     engine stops with ``BlowUpError`` on non-finite values or kinetic energy growing more
-    than ``blowup_factor`` times between two checks.
+    than ``blowup_factor`` times between two checks. ``histories`` (from a checkpoint, see
+    ``dynamics.output``) resumes a run exactly instead of evaluating the initial forces.
     """
 
     def __init__(self, state, components=(), time_step=None, *, force=False, stability_bound=None,
-                 check_every=100, blowup_factor=1e3):
+                 check_every=100, blowup_factor=1e3, histories=None):
         self.state = state
         ordered = [c for c in components if not getattr(c, "acts_on_resultant", False)]
         ordered += [c for c in components if getattr(c, "acts_on_resultant", False)]
@@ -54,7 +55,7 @@ class Engine:
             if not force:
                 raise TimeStepError(message + "; pass force=True to run anyway")
             warnings.warn(message, RuntimeWarning, stacklevel=2)
-        if "contacts" in names:
+        if any("contact" in name for name in names):
             rayleigh = state_rayleigh_time_step(state)
             if self.time_step > rayleigh:
                 warnings.warn(f"time step {self.time_step:.4g} s exceeds the Rayleigh estimate {rayleigh:.4g} s "
@@ -68,7 +69,10 @@ class Engine:
         self.seconds["integration"] = 0.0
         self._checked_energy = None
         self._steps_run = 0
-        self.evaluate_forces(0.0)
+        if histories is None:
+            self.evaluate_forces(0.0)
+        else:
+            self.restore(histories)
 
     # ------------------------------------------------------------------ loop
     def evaluate_forces(self, dt):
@@ -153,10 +157,11 @@ class Engine:
 
     def histories(self) -> dict:
         """Checkpoint data of the engine and its components."""
-        out = {"engine/forces": self.forces, "engine/moments": self.moments}
+        out = {"engine/forces": self.forces, "engine/moments": self.moments,
+               "engine/checked_energy": np.array(np.nan if self._checked_energy is None else self._checked_energy)}
         for component in self.components:
-            if hasattr(component, "history"):
-                for key, value in component.history().items():
+            if hasattr(component, "get_history"):
+                for key, value in component.get_history().items():
                     out[f"{component.name}/{key}"] = value
         return out
 
@@ -164,10 +169,12 @@ class Engine:
         """Inverse of ``histories`` (after the state was loaded into ``self.state``)."""
         self.forces[:] = histories["engine/forces"]
         self.moments[:] = histories["engine/moments"]
+        energy = float(histories["engine/checked_energy"])
+        self._checked_energy = None if np.isnan(energy) else energy
         for component in self.components:
-            if hasattr(component, "restore"):
+            if hasattr(component, "set_history"):
                 prefix = f"{component.name}/"
-                component.restore({k[len(prefix):]: v for k, v in histories.items() if k.startswith(prefix)})
+                component.set_history({k[len(prefix):]: v for k, v in histories.items() if k.startswith(prefix)})
 
 
 def max_speed(state) -> float:

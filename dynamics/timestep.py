@@ -51,18 +51,15 @@ def single_dof_time_steps(state) -> dict:
             "rotation": float(np.min(2.0 * np.sqrt(inertia / k_rotation)))}
 
 
-def gershgorin_time_step(state, chunk=20000) -> float:
-    """Guaranteed stable Δt [s] from the block Gershgorin bound of M^{-1/2} K M^{-1/2}.
+def stiffness_block_row_sums(state, scaled=True, chunk=20000) -> np.ndarray:
+    """(n, 2) row sums Σ_c ‖K_bc‖₂ of every particle's translation and rotation block rows.
 
-    The 3×3 blocks of the local K have the same spectral norm in global axes, so no
-    global assembly is needed: each bond adds ‖K_bc‖₂/√(μ_b μ_c) to the row of block b
-    (μ = m for translations, I_p for rotations).
+    ``scaled``: of M^{-1/2} K M^{-1/2}, i.e. ‖K_bc‖₂/√(μ_b μ_c) with μ = m or I_p. The 3×3
+    blocks of the local K have the same spectral norm in global axes, so no global
+    assembly is needed.
     """
+    row_sums = np.zeros((state.n_particles, 2))
     intact = np.flatnonzero(state.bond_intact)
-    if intact.size == 0:
-        return np.inf
-    n = state.n_particles
-    row_sums = np.zeros((n, 2))  # per particle: translation block, rotation block
     for start in range(0, intact.size, chunk):
         ids = intact[start:start + chunk]
         K = circular_bond_stiffness(state.bond_lengths[ids], state.bond_radii[ids], state.bond_youngs_modulus[ids],
@@ -70,13 +67,21 @@ def gershgorin_time_step(state, chunk=20000) -> float:
         blocks = K.reshape(-1, 4, 3, 4, 3).transpose(0, 1, 3, 2, 4)          # (m, 4, 4, 3, 3)
         norms = np.linalg.svd(blocks, compute_uv=False)[..., 0]               # (m, 4, 4)
         pairs = state.bonds[ids]
-        inertia = np.stack([state.masses[pairs[:, 0]], state.rotary_inertias[pairs[:, 0]],
-                            state.masses[pairs[:, 1]], state.rotary_inertias[pairs[:, 1]]], axis=1)
-        scaled = norms / np.sqrt(inertia[:, :, None] * inertia[:, None, :])
-        rows = scaled.sum(axis=2)                                             # (m, 4): αt, αr, βt, βr
+        if scaled:
+            inertia = np.stack([state.masses[pairs[:, 0]], state.rotary_inertias[pairs[:, 0]],
+                                state.masses[pairs[:, 1]], state.rotary_inertias[pairs[:, 1]]], axis=1)
+            norms = norms / np.sqrt(inertia[:, :, None] * inertia[:, None, :])
+        rows = norms.sum(axis=2)                                              # (m, 4): αt, αr, βt, βr
         np.add.at(row_sums, pairs[:, 0], rows[:, :2])
         np.add.at(row_sums, pairs[:, 1], rows[:, 2:])
-    return float(2.0 / np.sqrt(row_sums.max()))
+    return row_sums
+
+
+def gershgorin_time_step(state) -> float:
+    """Guaranteed stable Δt = 2/√(max row sum of M^{-1/2} K M^{-1/2}) [s] (block Gershgorin)."""
+    if not state.bond_intact.any():
+        return np.inf
+    return float(2.0 / np.sqrt(stiffness_block_row_sums(state).max()))
 
 
 def mass_diagonal(state) -> np.ndarray:

@@ -1,0 +1,181 @@
+"""DEM core: state validation, bond kernel against bondframe's K, integrator, damping,
+time step bounds, blow-up detection, strengths (SPEC 1, 3.1–3.3, 3.5, 7)."""
+import numpy as np
+import pytest
+from scipy import stats
+
+from bondframe.element import bond_stresses, circular_bond_stiffness, to_local
+from dynamics.bonds import BondForces, attach_bonds, utilisation
+from dynamics.damping import CundallDamping
+from dynamics.engine import BlowUpError, Engine
+from dynamics.integrate import Gravity
+from dynamics.state import State
+from dynamics.strengths import bond_strengths
+from dynamics.timestep import (TimeStepError, exact_time_step, gershgorin_time_step, rayleigh_time_step,
+                               single_dof_time_steps)
+from dynamics.verify.conservation import bonded_cluster
+
+
+def two_particles(axis=(0.3, 0.2, 0.1), strengths=None):
+    state = State.from_particles([[0, 0, 0], axis], 0.1, 1000.0, 1e9, 0.3)
+    return attach_bonds(state, [[0, 1]], 200e9, 0.3, radius=0.05, strengths=strengths)
+
+
+# ------------------------------------------------------------------ bad input
+@pytest.mark.parametrize("kwargs, message", [
+    ({"radii": [0.1, -0.1]}, "radius of particle 1"),
+    ({"positions": [[0, 0, 0], [np.nan, 0, 0]]}, "position of particle 1"),
+    ({"poisson_ratio": [0.3, 0.5]}, "poisson_ratio of particle 1"),
+    ({"poisson_ratio": [-1.0, 0.3]}, "poisson_ratio of particle 0"),
+    ({"density": [1.0, 0.0]}, "density of particle 1"),
+])
+def test_bad_particles_are_named(kwargs, message):
+    args = {"positions": [[0, 0, 0], [1, 0, 0]], "radii": 0.1, "density": 1.0, "youngs_modulus": 1e9,
+            "poisson_ratio": 0.3}
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=message):
+        State.from_particles(**args)
+
+
+@pytest.mark.parametrize("pairs, message", [
+    ([[0, 1], [1, 1]], "bond 1 .* itself"),
+    ([[0, 1], [1, 0]], "duplicate"),
+    ([[0, 1], [1, 5]], "bond 1 .* missing particle"),
+    ([[0, 2]], "zero length"),
+])
+def test_bad_bonds_are_named(pairs, message):
+    state = State.from_particles([[0, 0, 0], [1, 0, 0], [0, 0, 0]], 0.1, 1.0, 1e9, 0.3)
+    with pytest.raises(ValueError, match=message):
+        attach_bonds(state, pairs, 1e9, 0.3)
+
+
+# ------------------------------------------------------------------ kernel
+def test_one_increment_equals_bondframe_K_times_local_increment():
+    state = two_particles()
+    rng = np.random.default_rng(1)
+    v, w = rng.normal(size=(2, 3)) * 1e-9, rng.normal(size=(2, 3)) * 1e-9
+    state.velocities[:], state.angular_velocities[:] = v, w
+    frames = state.bond_frames.copy()
+    state.positions += v
+    forces, moments = np.zeros((2, 3)), np.zeros((2, 3))
+    BondForces(state).add_forces(state, 1.0, forces, moments)
+    K = circular_bond_stiffness(state.bond_lengths, state.bond_radii, 200e9, 0.3)[0]
+    expected = K @ to_local(np.concatenate([v[0], w[0], v[1], w[1]])[None], frames)[0]
+    np.testing.assert_allclose(state.bond_forces[0], expected, rtol=1e-7, atol=1e-9 * np.abs(expected).max())
+    # the particles receive −Tᵀ F, self-equilibrated (forces and moments about the origin)
+    np.testing.assert_allclose(forces.sum(axis=0), 0.0, atol=1e-15 * np.abs(forces).max())
+    torque = np.cross(state.positions, forces).sum(axis=0) + moments.sum(axis=0)
+    np.testing.assert_allclose(torque, 0.0, atol=1e-14 * np.abs(moments).max())
+
+
+@pytest.mark.parametrize("criterion", [0, 1, 2])
+def test_kernel_stresses_break_exactly_at_bondframe_stresses(criterion):
+    """Strength just above / just below bondframe's stress → survives / breaks."""
+    rng = np.random.default_rng(criterion)
+    for factor, survives in ((1.0 + 1e-9, True), (1.0 - 1e-9, False)):
+        state = two_particles()
+        v, w = rng.normal(size=(2, 3)) * 1e-6, rng.normal(size=(2, 3)) * 1e-5
+        probe = two_particles()
+        probe.velocities[:], probe.angular_velocities[:] = v, w
+        probe.positions += v
+        BondForces(probe).add_forces(probe, 1.0, np.zeros((2, 3)), np.zeros((2, 3)))
+        stress = np.stack(bond_stresses(probe.bond_forces, probe.bond_radii), axis=1)[0]
+        strengths = np.full((1, 3), np.inf)
+        strengths[0, criterion] = stress[criterion] * factor
+        state = two_particles(strengths=strengths)
+        state.velocities[:], state.angular_velocities[:] = v, w
+        state.positions += v
+        component = BondForces(state)
+        component.add_forces(state, 1.0, np.zeros((2, 3)), np.zeros((2, 3)))
+        assert bool(state.bond_intact[0]) is survives
+        if not survives:
+            assert state.bond_break_mode[0] == criterion + 1 and len(component.break_events) == 1
+        np.testing.assert_allclose(utilisation(state)[0, criterion], 1.0 / factor, rtol=1e-12)
+
+
+def test_serial_and_parallel_kernels_agree():
+    a, b = bonded_cluster(3, seed=4, speed=1e-2, spin=10.0), bonded_cluster(3, seed=4, speed=1e-2, spin=10.0)
+    dt = 0.2 * gershgorin_time_step(a)
+    Engine(a, [BondForces(a, parallel=False)], dt).run(50)
+    Engine(b, [BondForces(b, parallel=True)], dt).run(50)
+    np.testing.assert_array_equal(a.bond_forces, b.bond_forces)
+    np.testing.assert_array_equal(a.positions, b.positions)
+
+
+# ------------------------------------------------------------- integrator
+def test_constant_force_and_gravity_are_integrated_exactly():
+    state = State.from_particles([[0, 0, 0], [1, 0, 0]], 0.1, 1000.0, 1e9, 0.3)
+    state.external_force[0] = (2.0, 0, 0, 0, 0, 3.0)
+    state.fixed[1, 1] = True
+    state.prescribed_velocity[1, 1] = 0.5
+    engine = Engine(state, [Gravity((0, 0, -9.81))], time_step=1e-3)
+    engine.run(1000)
+    t = state.time
+    m, inertia = state.masses[0], state.rotary_inertias[0]
+    np.testing.assert_allclose(state.positions[0], [0.5 * 2.0 / m * t**2, 0, -0.5 * 9.81 * t**2], rtol=1e-12)
+    np.testing.assert_allclose(state.accumulated_rotations[0, 2], 0.5 * 3.0 / inertia * t**2, rtol=1e-12)
+    np.testing.assert_allclose(state.positions[1], [1.0, 0.5 * t, -0.5 * 9.81 * t**2], rtol=1e-12)
+
+
+def test_cundall_damping_hand_values():
+    forces, moments = np.array([[2.0, -3.0, 4.0]]), np.array([[1.0, 1.0, -1.0]])
+    state = State.from_particles([[0, 0, 0]], 0.1, 1.0, 1e9, 0.3, velocities=[[1.0, 1.0, 0.0]],
+                                 angular_velocities=[[-1.0, 2.0, 3.0]])
+    CundallDamping(0.5).add_forces(state, 1.0, forces, moments)
+    np.testing.assert_array_equal(forces, [[1.0, -4.5, 4.0]])
+    np.testing.assert_array_equal(moments, [[1.5, 0.5, -1.5]])
+    with pytest.raises(ValueError, match="damping coefficient"):
+        CundallDamping(1.0)
+
+
+# -------------------------------------------------------------- time step
+def test_time_step_bounds_and_blow_up():
+    state = bonded_cluster(3, seed=2, speed=1e-3, spin=1.0)
+    exact = exact_time_step(state)
+    assert gershgorin_time_step(state) <= exact
+    single = single_dof_time_steps(state)
+    assert min(single.values()) > gershgorin_time_step(state)
+    with pytest.raises(TimeStepError, match="exceeds the stability bound"):
+        Engine(state, [BondForces(state)], 1.01 * gershgorin_time_step(state))
+    # just below 2/ω_max: stable; just above: the engine stops with a clear error
+    stable = bonded_cluster(3, seed=2, speed=1e-3, spin=1.0)
+    Engine(stable, [BondForces(stable)], 0.98 * exact, stability_bound=exact).run(3000)
+    assert np.isfinite(stable.velocities).all()
+    unstable = bonded_cluster(3, seed=2, speed=1e-3, spin=1.0)
+    with pytest.warns(RuntimeWarning, match="exceeds the stability bound"):
+        engine = Engine(unstable, [BondForces(unstable)], 1.05 * exact, stability_bound=exact, force=True)
+    with pytest.raises(BlowUpError, match="unstable|not finite"):
+        engine.run(3000)
+
+
+def test_exact_time_step_of_two_masses_on_an_axial_bond():
+    """Bond along X, rotations and transverse motion fixed by huge inertia: ω² = 2 EA/(L m)."""
+    state = State.from_particles([[0, 0, 0], [1, 0, 0]], 0.1, 1.0, 1e9, 0.3, masses=2.0, rotary_inertias=1e30)
+    attach_bonds(state, [[0, 1]], 1e6, 0.3, radius=0.01, shear_factor=0.0)
+    k_axial = 1e6 * np.pi * 0.01**2
+    k_shear = 12 * 1e6 * np.pi * 0.01**4 / 4
+    expected = 2.0 / np.sqrt(2 * max(k_axial, k_shear) / 2.0)
+    np.testing.assert_allclose(exact_time_step(state), expected, rtol=1e-9)
+
+
+def test_rayleigh_time_step_formula():
+    # π r √(ρ/G) / (0.1631 ν + 0.8766) with G = E/(2(1+ν))
+    value = rayleigh_time_step(1e-3, 2700.0, 40e9, 0.25)
+    np.testing.assert_allclose(value, np.pi * 1e-3 * np.sqrt(2700 / 16e9) / (0.1631 * 0.25 + 0.8766), rtol=1e-14)
+
+
+# -------------------------------------------------------------- strengths
+def test_strengths_truncated_by_resampling_and_seeded():
+    s = bond_strengths(20000, 60e6, 500e6, 60e6, 0.8, 0.8, 0.8, seed=3)
+    for values, mean in zip(s, (60e6, 500e6, 60e6)):
+        assert values.min() >= 0 and values.max() <= 2 * mean
+    draws = (s.tensile / 60e6 - 1.0) / 0.8
+    np.testing.assert_allclose(draws, (s.compressive / 500e6 - 1) / 0.8, rtol=1e-12)  # one N per bond
+    limit = 1 / 0.8
+    assert stats.kstest(draws, stats.truncnorm(-limit, limit).cdf).pvalue > 1e-3
+    again = bond_strengths(20000, 60e6, 500e6, 60e6, 0.8, 0.8, 0.8, seed=3)
+    np.testing.assert_array_equal(again.tensile, s.tensile)
+    clipped = bond_strengths(20000, 60e6, 500e6, 60e6, 0.8, 0.0, 0.8, seed=3, method="clip")
+    assert np.mean(clipped.tensile == 0.0) > 0.05 and np.all(clipped.compressive == 500e6)
+    with pytest.raises(ValueError, match="mean_shear"):
+        bond_strengths(10, 1.0, 1.0, -1.0)

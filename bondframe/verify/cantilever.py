@@ -55,6 +55,7 @@ def run(output_dir, quick=False):
     load = INPUTS["load"]
     rows, series = [], {}
     layouts = [("XY plane", None)] + ([] if quick else [("oblique 3D", oblique_orientation())])
+    solve_cantilever(PARTICLES[0], **INPUTS)   # warm-up: first-call costs stay out of the timings
     for label, orientation in layouts:
         series[f"δ_tip, {label}"], series[f"θ_tip, {label}"] = [], []
         for n in PARTICLES:

@@ -159,6 +159,7 @@ def run(output_dir, quick=False):
     rigid_limit = rigid_beam_sway(**INPUTS)
     source = "closed form, condensed Timoshenko member stiffnesses (docs/portal_frame.md)"
     rows, computed, references, warned, widened = [], [], [], [], []
+    solve_portal(1.0, 1, **INPUTS)   # warm-up: first-call costs stay out of the timings
     for ratio in ratios:
         sway, rotation, reactions, condition, warning, seconds = solve_portal(ratio, 1, **INPUTS)
         reference = sway_closed_form(ratio, **INPUTS)

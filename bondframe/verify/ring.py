@@ -152,6 +152,7 @@ def run(output_dir, quick=False):
     polygon_source = "force method on the n-gon of Timoshenko chords (exact for the discrete ring)"
     rows, polygons, warned = [], [], []
     series = {"ΔD_h vs Roark": [], "ΔD_v vs Roark": [], "ΔD_h vs polygon": [], "ΔD_v vs polygon": []}
+    solve_ring(particles[0], **INPUTS)   # warm-up: first-call costs stay out of the timings
     for n in particles:
         loads = LOADS if n == 64 else (unit,)
         changes, reaction, condition, warning, seconds = solve_ring(n, loads, **INPUTS)

@@ -56,6 +56,7 @@ def run(output_dir, quick=False):
     series = {}
     rows = []
     layouts = [("XY plane", None)] + ([] if quick else [("oblique 3D", oblique_orientation())])
+    solve_beam(PARTICLES[0], **INPUTS)   # warm-up: first-call imports and caches stay out of the timings
     for label, orientation in layouts:
         series[label] = []
         for n in PARTICLES:

@@ -1,0 +1,81 @@
+"""Time series, breakage log, VTU and checkpoint/resume lose nothing (SPEC 7)."""
+import shutil
+
+import meshio
+import numpy as np
+
+from dynamics.bonds import BondForces, attach_bonds
+from dynamics.engine import Engine
+from dynamics.output import RunOutput, load_checkpoint, read_breakage_log, read_series, write_vtu
+from dynamics.strengths import bond_strengths
+from dynamics.timestep import gershgorin_time_step
+from dynamics.verify.conservation import bonded_cluster
+
+
+def breaking_cluster():
+    """A cluster pulled apart at +X while its −X face is held: bonds break during the run."""
+    state = bonded_cluster(3, seed=5, speed=0.0)
+    attach_bonds(state, state.bonds, 35e9, 0.2, radius=state.bond_radii,
+                 strengths=bond_strengths(state.n_bonds, 2e6, 20e6, 2e6, 0.5, 0.5, 0.5, seed=1))
+    x = state.positions[:, 0]
+    state.fixed[x < x.min() + 2e-4] = True
+    pulled = x > x.max() - 2e-4
+    state.fixed[pulled, :3] = True
+    state.prescribed_velocity[pulled, 0] = 0.5
+    return state
+
+
+def test_resume_after_a_hard_crash_loses_nothing(tmp_path):
+    """A run killed at step 380 (last checkpoint at 250) resumes bit-identical to an uninterrupted one."""
+    reference = breaking_cluster()
+    dt = 0.2 * gershgorin_time_step(reference)
+    bonds = BondForces(reference)
+    Engine(reference, [bonds], dt).run(600, output=RunOutput(tmp_path / "full", series_every=50, bonds=bonds))
+    assert len(bonds.break_events) > 3
+
+    crashed = breaking_cluster()
+    crashed_bonds = BondForces(crashed)
+    checkpoint = tmp_path / "cut" / "checkpoint.npz"
+    saved = tmp_path / "checkpoint_at_250.npz"
+
+    def crash_at_380(engine):
+        if engine.state.step == 250:
+            shutil.copy(checkpoint, saved)
+        return engine.state.step == 380
+
+    Engine(crashed, [crashed_bonds], dt).run(
+        600, output=RunOutput(tmp_path / "cut", series_every=50, checkpoint_every=250, bonds=crashed_bonds),
+        stop=crash_at_380)
+    assert read_series(tmp_path / "cut")["step"].max() == 350
+    shutil.copy(saved, checkpoint)        # a hard crash never wrote the final checkpoint
+
+    state, histories, time_step = load_checkpoint(checkpoint)
+    assert state.step == 250
+    resumed_bonds = BondForces(state)
+    Engine(state, [resumed_bonds], time_step, histories=histories).run(
+        350, output=RunOutput(tmp_path / "cut", series_every=50, bonds=resumed_bonds))
+
+    np.testing.assert_array_equal(state.positions, reference.positions)
+    np.testing.assert_array_equal(state.bond_forces, reference.bond_forces)
+    np.testing.assert_array_equal(state.bond_intact, reference.bond_intact)
+    assert resumed_bonds.break_events == bonds.break_events
+    full, cut = read_series(tmp_path / "full"), read_series(tmp_path / "cut")
+    for name in full:
+        np.testing.assert_array_equal(cut[name], full[name])
+    assert read_breakage_log(tmp_path / "cut") == read_breakage_log(tmp_path / "full")
+    assert len(read_breakage_log(tmp_path / "full")) == len(bonds.break_events)
+
+
+def test_vtu_snapshot_holds_particles_and_bonds(tmp_path):
+    state = breaking_cluster()
+    state.bond_intact[:3] = False
+    state.bond_break_mode[:3] = 2
+    write_vtu(tmp_path / "s.vtu", state)
+    mesh = meshio.read(tmp_path / "s.vtu")
+    np.testing.assert_allclose(mesh.points, state.positions)
+    np.testing.assert_allclose(mesh.point_data["radius"], state.radii)
+    lines = mesh.cells_dict["line"]
+    np.testing.assert_array_equal(lines, state.bonds)
+    intact = mesh.cell_data_dict["intact"]["line"]
+    np.testing.assert_array_equal(intact, state.bond_intact.astype(float))
+    assert mesh.cell_data_dict["break_mode"]["line"][:3].tolist() == [2.0, 2.0, 2.0]

@@ -187,20 +187,26 @@ def plot_panels(series, x, path):
     plt = _pyplot()
     cases = list(dict.fromkeys(case for case, _ in series))
     figure, axes = plt.subplots(2, 3, figsize=(13, 7.5))
+    labels = list(dict.fromkeys(label for _, label in series))
+    colours = {label: f"C{i}" for i, label in enumerate(labels)}
     for panel, case in zip(axes.ravel(), cases):
         for (name, label), rows in series.items():
             if name != case:
                 continue
             xs = [getattr(row, x) for row in rows]
             errors = np.maximum(np.abs([row.relative_error for row in rows]), 1e-7)
-            panel.loglog(xs, errors, "o-" if "Morley" not in label else "s--", label=label, markersize=4)
+            panel.loglog(xs, errors, "o-" if "Morley" not in label else "s--", color=colours[label], markersize=4)
         panel.axhline(GRID_TOLERANCE, color="grey", linestyle=":", linewidth=1)
         panel.set_title(case, fontsize=9)
         panel.set_xlabel("cells (mesh divisions) per side" if x == "size" else "wall time [s]")
         panel.set_ylabel("|relative error| vs best reference")
         panel.grid(True, which="both", alpha=0.3)
-    axes.ravel()[0].legend(fontsize=7)
-    axes.ravel()[-1].axis("off")
+    legend = axes.ravel()[-1]
+    for label in labels:
+        legend.plot([], [], "s--" if "Morley" in label else "o-", color=colours[label], label=label)
+    legend.plot([], [], ":", color="grey", label=f"{GRID_TOLERANCE:.0%} target")
+    legend.legend(loc="center", fontsize=9, frameon=False)
+    legend.axis("off")
     figure.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

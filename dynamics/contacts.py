@@ -56,81 +56,75 @@ def effective_shear_modulus(youngs_a, poisson_a, youngs_b, poisson_b):
 
 
 @numba.njit(cache=True, inline="always")
-def hertz_mindlin_law(overlap, normal, relative_velocity, tangential_displacement,
-                      youngs_star, shear_star, radius_star, mass_star, damping, friction, dt):
-    """One contact (SPEC 3.4): returns (F_n, F_t (3,), new δ_t (3,)).
-
-    ``normal`` is the unit vector from A to B, ``relative_velocity`` the velocity of B's
-    contact point minus A's (m/s); F_n n + F_t is the force on B (N), minus that on A.
-    """
-    root = math.sqrt(radius_star * overlap)
-    normal_stiffness = 2.0 * youngs_star * root
-    tangential_stiffness = 8.0 * shear_star * root
-    normal_speed = (relative_velocity[0] * normal[0] + relative_velocity[1] * normal[1]
-                    + relative_velocity[2] * normal[2])
-    normal_force = (4.0 / 3.0) * youngs_star * root * overlap \
-        - _DAMPING_FACTOR * damping * math.sqrt(normal_stiffness * mass_star) * normal_speed
-
-    tangential_velocity = np.empty(3)
-    for k in range(3):
-        tangential_velocity[k] = relative_velocity[k] - normal_speed * normal[k]
-
-    # turn the stored δ_t into the current contact plane, keeping its length
-    old_length2 = 0.0
-    along_normal = 0.0
-    for k in range(3):
-        old_length2 += tangential_displacement[k] ** 2
-        along_normal += tangential_displacement[k] * normal[k]
-    displacement = np.empty(3)
-    new_length2 = 0.0
-    for k in range(3):
-        displacement[k] = tangential_displacement[k] - along_normal * normal[k]
-        new_length2 += displacement[k] ** 2
-    if new_length2 > 0.0:
-        scale = math.sqrt(old_length2 / new_length2)
-        for k in range(3):
-            displacement[k] *= scale
-    for k in range(3):
-        displacement[k] += tangential_velocity[k] * dt
-
-    tangential_damping = _DAMPING_FACTOR * damping * math.sqrt(tangential_stiffness * mass_star)
-    tangential_force = np.empty(3)
-    magnitude2 = 0.0
-    for k in range(3):
-        tangential_force[k] = -tangential_stiffness * displacement[k] - tangential_damping * tangential_velocity[k]
-        magnitude2 += tangential_force[k] ** 2
-    limit = friction * abs(normal_force)
-    if magnitude2 > limit * limit:
-        scale = limit / math.sqrt(magnitude2)
-        for k in range(3):
-            tangential_force[k] *= scale
-            displacement[k] = -tangential_force[k] / tangential_stiffness if tangential_stiffness > 0 else 0.0
-    return normal_force, tangential_force, displacement
-
-
-@numba.njit(cache=True, inline="always")
-def rolling_resistance(rolling_friction, normal_force, radius_star, relative_angular_velocity):
-    """Torque on A (N m) of the constant directional rolling resistance, ω_rel = ω_A − ω_B."""
-    torque = np.zeros(3)
-    if rolling_friction == 0.0:
-        return torque
-    speed = math.sqrt(relative_angular_velocity[0] ** 2 + relative_angular_velocity[1] ** 2
-                      + relative_angular_velocity[2] ** 2)
-    if speed > 0.0:
-        size = -rolling_friction * abs(normal_force) * radius_star / speed
-        for k in range(3):
-            torque[k] = size * relative_angular_velocity[k]
-    return torque
+def dot(a, b):
+    """a · b for 3-tuples."""
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
 @numba.njit(cache=True, inline="always")
 def cross(a, b):
-    """a × b for 3-vectors."""
-    out = np.empty(3)
-    out[0] = a[1] * b[2] - a[2] * b[1]
-    out[1] = a[2] * b[0] - a[0] * b[2]
-    out[2] = a[0] * b[1] - a[1] * b[0]
-    return out
+    """a × b for 3-tuples (or arrays of 3)."""
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+@numba.njit(cache=True, inline="always")
+def hertz_mindlin_law(overlap, normal, relative_velocity, tangential_displacement,
+                      youngs_star, shear_star, radius_star, mass_star, damping, friction, dt):
+    """One contact (SPEC 3.4): returns (F_n, F_t, new δ_t) with F_t, δ_t 3-tuples.
+
+    ``normal`` is the unit vector from A to B, ``relative_velocity`` the velocity of B's
+    contact point minus A's (m/s), ``tangential_displacement`` the stored δ_t (m), all
+    3-tuples; F_n n + F_t is the force on B (N), minus that on A.
+    """
+    root = math.sqrt(radius_star * overlap)
+    normal_stiffness = 2.0 * youngs_star * root
+    tangential_stiffness = 8.0 * shear_star * root
+    normal_speed = dot(relative_velocity, normal)
+    normal_force = (4.0 / 3.0) * youngs_star * root * overlap \
+        - _DAMPING_FACTOR * damping * math.sqrt(normal_stiffness * mass_star) * normal_speed
+    vx = relative_velocity[0] - normal_speed * normal[0]
+    vy = relative_velocity[1] - normal_speed * normal[1]
+    vz = relative_velocity[2] - normal_speed * normal[2]
+
+    # turn the stored δ_t into the current contact plane, keeping its length; add v_t Δt
+    along_normal = dot(tangential_displacement, normal)
+    dx = tangential_displacement[0] - along_normal * normal[0]
+    dy = tangential_displacement[1] - along_normal * normal[1]
+    dz = tangential_displacement[2] - along_normal * normal[2]
+    in_plane2 = dx * dx + dy * dy + dz * dz
+    if in_plane2 > 0.0:
+        scale = math.sqrt(dot(tangential_displacement, tangential_displacement) / in_plane2)
+        dx, dy, dz = dx * scale, dy * scale, dz * scale
+    dx, dy, dz = dx + vx * dt, dy + vy * dt, dz + vz * dt
+
+    tangential_damping = _DAMPING_FACTOR * damping * math.sqrt(tangential_stiffness * mass_star)
+    fx = -tangential_stiffness * dx - tangential_damping * vx
+    fy = -tangential_stiffness * dy - tangential_damping * vy
+    fz = -tangential_stiffness * dz - tangential_damping * vz
+    magnitude2 = fx * fx + fy * fy + fz * fz
+    limit = friction * abs(normal_force)
+    if magnitude2 > limit * limit:      # slip: cap |F_t| and rescale δ_t to carry it with the spring
+        scale = limit / math.sqrt(magnitude2)
+        fx, fy, fz = fx * scale, fy * scale, fz * scale
+        dx, dy, dz = -fx / tangential_stiffness, -fy / tangential_stiffness, -fz / tangential_stiffness
+    return normal_force, (fx, fy, fz), (dx, dy, dz)
+
+
+@numba.njit(cache=True, inline="always")
+def rolling_resistance(rolling_friction, normal_force, radius_star, relative_angular_velocity):
+    """Torque on A (N m, 3-tuple) of the constant directional rolling resistance, ω_rel = ω_A − ω_B."""
+    speed = math.sqrt(dot(relative_angular_velocity, relative_angular_velocity))
+    if rolling_friction == 0.0 or speed == 0.0:
+        return (0.0, 0.0, 0.0)
+    size = -rolling_friction * abs(normal_force) * radius_star / speed
+    return (size * relative_angular_velocity[0], size * relative_angular_velocity[1],
+            size * relative_angular_velocity[2])
+
+
+@numba.njit(cache=True, inline="always")
+def row(array, i):
+    """Row i of an (n, 3) array as a 3-tuple."""
+    return (array[i, 0], array[i, 1], array[i, 2])
 
 
 @numba.njit(cache=True)
@@ -139,32 +133,32 @@ def _pair_forces(pairs, excluded, positions, velocities, angular_velocities, rad
                  rolling_table, tangential_displacement, dt, forces, moments,
                  overlaps, normal_forces, tangential_forces):
     """Add the Hertz–Mindlin forces of all candidate pairs; update δ_t in place."""
-    normal = np.empty(3)
     for p in range(pairs.shape[0]):
         a = pairs[p, 0]
         b = pairs[p, 1]
-        distance2 = 0.0
-        for k in range(3):
-            normal[k] = positions[b, k] - positions[a, k]
-            distance2 += normal[k] ** 2
-        distance = math.sqrt(distance2)
+        gx = positions[b, 0] - positions[a, 0]
+        gy = positions[b, 1] - positions[a, 1]
+        gz = positions[b, 2] - positions[a, 2]
+        distance = math.sqrt(gx * gx + gy * gy + gz * gz)
         overlap = radii[a] + radii[b] - distance
         if excluded[p] or overlap <= 0.0 or distance == 0.0:
-            overlaps[p] = 0.0
-            normal_forces[p] = 0.0
-            for k in range(3):
-                tangential_displacement[p, k] = 0.0
-                tangential_forces[p, k] = 0.0
+            if overlaps[p] != 0.0 or normal_forces[p] != 0.0 or tangential_displacement[p, 0] != 0.0 \
+                    or tangential_displacement[p, 1] != 0.0 or tangential_displacement[p, 2] != 0.0:
+                overlaps[p] = 0.0
+                normal_forces[p] = 0.0
+                for k in range(3):
+                    tangential_displacement[p, k] = 0.0
+                    tangential_forces[p, k] = 0.0
             continue
-        for k in range(3):
-            normal[k] /= distance
+        normal = (gx / distance, gy / distance, gz / distance)
         lever_a = radii[a] - 0.5 * overlap
         lever_b = radii[b] - 0.5 * overlap
-        spin_a = cross(angular_velocities[a], normal)
-        spin_b = cross(angular_velocities[b], normal)
-        relative_velocity = np.empty(3)
-        for k in range(3):
-            relative_velocity[k] = (velocities[b, k] - lever_b * spin_b[k]) - (velocities[a, k] + lever_a * spin_a[k])
+        spin_a = cross(row(angular_velocities, a), normal)
+        spin_b = cross(row(angular_velocities, b), normal)
+        relative_velocity = (
+            (velocities[b, 0] - lever_b * spin_b[0]) - (velocities[a, 0] + lever_a * spin_a[0]),
+            (velocities[b, 1] - lever_b * spin_b[1]) - (velocities[a, 1] + lever_a * spin_a[1]),
+            (velocities[b, 2] - lever_b * spin_b[2]) - (velocities[a, 2] + lever_a * spin_a[2]))
 
         ea, eb = youngs_modulus[a], youngs_modulus[b]
         na, nb = poisson_ratio[a], poisson_ratio[b]
@@ -175,13 +169,13 @@ def _pair_forces(pairs, excluded, positions, velocities, angular_velocities, rad
         ta, tb = type_id[a], type_id[b]
 
         normal_force, tangential_force, displacement = hertz_mindlin_law(
-            overlap, normal, relative_velocity, tangential_displacement[p], youngs_star, shear_star,
+            overlap, normal, relative_velocity, row(tangential_displacement, p), youngs_star, shear_star,
             radius_star, mass_star, damping_table[ta, tb], friction_table[ta, tb], dt)
 
         moment = cross(normal, tangential_force)
-        relative_spin = np.empty(3)
-        for k in range(3):
-            relative_spin[k] = angular_velocities[a, k] - angular_velocities[b, k]
+        relative_spin = (angular_velocities[a, 0] - angular_velocities[b, 0],
+                         angular_velocities[a, 1] - angular_velocities[b, 1],
+                         angular_velocities[a, 2] - angular_velocities[b, 2])
         rolling = rolling_resistance(rolling_table[ta, tb], normal_force, radius_star, relative_spin)
         for k in range(3):
             force_on_b = normal_force * normal[k] + tangential_force[k]

@@ -17,7 +17,7 @@ from .state import per_particle
 
 
 def _cell_sort(positions, cell_size, max_cells):
-    """Cells of edge ≥ ``cell_size`` over the bounding box: (cell (n, 3), shape (3,), start offsets, members)."""
+    """Cells of edge ≥ ``cell_size`` over the bounding box: (shape (3,), start offsets, members by cell)."""
     lower = positions.min(axis=0)
     extent = positions.max(axis=0) - lower
     shape = np.maximum(1, (extent / cell_size).astype(np.int64))
@@ -28,46 +28,51 @@ def _cell_sort(positions, cell_size, max_cells):
     linear = np.ravel_multi_index(cell.T, shape)
     members = np.argsort(linear, kind="stable")
     start = np.searchsorted(linear[members], np.arange(np.prod(shape) + 1))
-    return cell, shape, start, members
+    return shape, start, members
+
+
+#: the 13 neighbour-cell offsets of a half shell: each pair of adjacent cells is visited once
+_HALF_SHELL = np.array([(dx, dy, dz) for dx in (-1, 0, 1) for dy in (-1, 0, 1) for dz in (-1, 0, 1)
+                        if (dx, dy, dz) > (0, 0, 0)], np.int64)
 
 
 @numba.njit(cache=True)
-def _pairs_from_cells(positions, radii, skin, cell, shape, start, members):
-    """Candidate pairs (p, 2), A < B, from the 27 cells around each particle; two sweeps (count, fill)."""
+def _pair_keys_from_cells(positions, radii, skin, shape, start, members, half_shell):
+    """Keys A·n + B (A < B) of the candidate pairs: each cell against itself and its half shell."""
     n = positions.shape[0]
-    counts = np.zeros(n, np.int64)
-    offsets = np.zeros(n + 1, np.int64)
-    pairs = np.empty((0, 2), np.int64)
-    filled = np.zeros(n, np.int64)
-    for sweep in range(2):
-        if sweep == 1:
-            for i in range(n):
-                offsets[i + 1] = offsets[i] + counts[i]
-            pairs = np.empty((offsets[n], 2), np.int64)
-            filled[:] = offsets[:n]
-        for a in range(n):
-            for cx in range(max(cell[a, 0] - 1, 0), min(cell[a, 0] + 2, shape[0])):
-                for cy in range(max(cell[a, 1] - 1, 0), min(cell[a, 1] + 2, shape[1])):
-                    for cz in range(max(cell[a, 2] - 1, 0), min(cell[a, 2] + 2, shape[2])):
-                        c = (cx * shape[1] + cy) * shape[2] + cz
-                        for slot in range(start[c], start[c + 1]):
-                            b = members[slot]
-                            if b <= a:
-                                continue
+    keys = np.empty(max(16, 8 * n), np.int64)
+    count = 0
+    for cx in range(shape[0]):
+        for cy in range(shape[1]):
+            for cz in range(shape[2]):
+                c = (cx * shape[1] + cy) * shape[2] + cz
+                for neighbour in range(-1, half_shell.shape[0]):
+                    if neighbour < 0:
+                        other = c
+                    else:
+                        ox = cx + half_shell[neighbour, 0]
+                        oy = cy + half_shell[neighbour, 1]
+                        oz = cz + half_shell[neighbour, 2]
+                        if ox < 0 or ox >= shape[0] or oy < 0 or oy >= shape[1] or oz < 0 or oz >= shape[2]:
+                            continue
+                        other = (ox * shape[1] + oy) * shape[2] + oz
+                    for slot_a in range(start[c], start[c + 1]):
+                        a = members[slot_a]
+                        first = slot_a + 1 if other == c else start[other]
+                        for slot_b in range(first, start[other + 1]):
+                            b = members[slot_b]
                             reach = radii[a] + radii[b] + skin
                             d2 = 0.0
                             for k in range(3):
                                 d2 += (positions[b, k] - positions[a, k]) ** 2
                             if d2 < reach * reach:
-                                if sweep == 0:
-                                    counts[a] += 1
-                                else:
-                                    pairs[filled[a], 0] = a
-                                    pairs[filled[a], 1] = b
-                                    filled[a] += 1
-    for a in range(n):                     # lexicographic order (A, B)
-        pairs[offsets[a]:offsets[a + 1], 1] = np.sort(pairs[offsets[a]:offsets[a + 1], 1])
-    return pairs
+                                if count == keys.shape[0]:
+                                    grown = np.empty(2 * count, np.int64)
+                                    grown[:count] = keys
+                                    keys = grown
+                                keys[count] = min(a, b) * n + max(a, b)
+                                count += 1
+    return keys[:count]
 
 
 def candidate_pairs(positions, radii, skin):
@@ -83,8 +88,10 @@ def candidate_pairs(positions, radii, skin):
         raise ValueError(f"skin must be a finite distance ≥ 0 in m; got {skin}")
     if len(positions) < 2:
         return np.zeros((0, 2), np.int64)
-    cell, shape, start, members = _cell_sort(positions, 2.0 * radii.max() + skin, 8 * len(positions) + 27)
-    return _pairs_from_cells(positions, radii, float(skin), cell, shape, start, members)
+    shape, start, members = _cell_sort(positions, 2.0 * radii.max() + skin, 8 * len(positions) + 27)
+    keys = np.sort(_pair_keys_from_cells(positions, radii, float(skin), shape, start, members, _HALF_SHELL))
+    n = len(positions)
+    return np.column_stack([keys // n, keys % n])
 
 
 def bond_index_of_pairs(pairs, bonds, n_particles):

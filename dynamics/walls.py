@@ -11,10 +11,12 @@ largest overlap (m, for h = gap + max overlaps, SPEC 4.3) and the number of cont
 """
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
-from .contacts import cross, damping_ratio, hertz_mindlin_law, rolling_resistance
+from .contacts import cross, damping_ratio, hertz_mindlin_law, rolling_resistance, row
 
 
 @numba.njit(cache=True)
@@ -23,26 +25,26 @@ def _wall_forces(touching, normals, overlaps, wall_velocity, velocities, angular
                  friction, rolling, tangential_displacement, dt, forces, moments):
     """Add wall contact forces for the ``touching`` particles; returns the force on the wall (3,)."""
     wall_force = np.zeros(3)
-    relative_velocity = np.empty(3)
     wall_compliance = (1.0 - wall_poisson**2) / wall_youngs
     wall_shear_compliance = 2.0 * (2.0 - wall_poisson) * (1.0 + wall_poisson) / wall_youngs
     for q in range(touching.shape[0]):
         i = touching[q]
-        normal = normals[q]
+        normal = row(normals, q)
         overlap = overlaps[q]
         lever = radii[i] - overlap
-        spin = cross(angular_velocities[i], normal)
-        for k in range(3):
-            relative_velocity[k] = wall_velocity[k] - (velocities[i, k] + lever * spin[k])
+        spin = cross(row(angular_velocities, i), normal)
+        relative_velocity = (wall_velocity[0] - (velocities[i, 0] + lever * spin[0]),
+                             wall_velocity[1] - (velocities[i, 1] + lever * spin[1]),
+                             wall_velocity[2] - (velocities[i, 2] + lever * spin[2]))
         e, nu = youngs_modulus[i], poisson_ratio[i]
         youngs_star = 1.0 / ((1.0 - nu * nu) / e + wall_compliance)
         shear_star = 1.0 / (2.0 * (2.0 - nu) * (1.0 + nu) / e + wall_shear_compliance)
         t = type_id[i]
         normal_force, tangential_force, displacement = hertz_mindlin_law(
-            overlap, normal, relative_velocity, tangential_displacement[i], youngs_star, shear_star,
+            overlap, normal, relative_velocity, row(tangential_displacement, i), youngs_star, shear_star,
             radii[i], masses[i], damping[t], friction[t], dt)
         moment = cross(normal, tangential_force)
-        torque = rolling_resistance(rolling[t], normal_force, radii[i], angular_velocities[i])
+        torque = rolling_resistance(rolling[t], normal_force, radii[i], row(angular_velocities, i))
         for k in range(3):
             force_on_wall = normal_force * normal[k] + tangential_force[k]
             forces[i, k] -= force_on_wall
@@ -50,6 +52,49 @@ def _wall_forces(touching, normals, overlaps, wall_velocity, velocities, angular
             moments[i, k] += -lever * moment[k] + torque[k]
             tangential_displacement[i, k] = displacement[k]
     return wall_force
+
+
+@numba.njit(cache=True)
+def _plane_overlaps(positions, radii, point, normal):
+    """δ_n = r − (P − P₀)·n̂ for every particle (m)."""
+    overlaps = np.empty(positions.shape[0])
+    for i in range(positions.shape[0]):
+        overlaps[i] = radii[i] - ((positions[i, 0] - point[0]) * normal[0] + (positions[i, 1] - point[1]) * normal[1]
+                                  + (positions[i, 2] - point[2]) * normal[2])
+    return overlaps
+
+
+@numba.njit(cache=True)
+def _cylinder_overlaps(positions, radii, axis_point, axis_direction, radius):
+    """δ_n = ρ + r − R and the outward radial unit vectors (zero on the axis) for every particle."""
+    n = positions.shape[0]
+    overlaps = np.empty(n)
+    radial = np.zeros((n, 3))
+    for i in range(n):
+        relative = (positions[i, 0] - axis_point[0], positions[i, 1] - axis_point[1], positions[i, 2] - axis_point[2])
+        along = relative[0] * axis_direction[0] + relative[1] * axis_direction[1] + relative[2] * axis_direction[2]
+        d2 = 0.0
+        for k in range(3):
+            radial[i, k] = relative[k] - along * axis_direction[k]
+            d2 += radial[i, k] ** 2
+        distance = math.sqrt(d2)
+        overlaps[i] = distance + radii[i] - radius
+        if distance > 0.0:
+            for k in range(3):
+                radial[i, k] /= distance
+    return overlaps, radial
+
+
+@numba.njit(cache=True)
+def _clear_history_except(tangential_displacement, touching):
+    """Zero δ_t of every particle not in ``touching`` (a contact that ended forgets its history)."""
+    keep = np.zeros(tangential_displacement.shape[0], np.bool_)
+    for i in touching:
+        keep[i] = True
+    for i in range(tangential_displacement.shape[0]):
+        if not keep[i]:
+            for k in range(3):
+                tangential_displacement[i, k] = 0.0
 
 
 def _per_type(value, n_types, what):
@@ -161,9 +206,7 @@ class _Wall:
             self._prepare(state)
         touching, normals, overlaps = self._geometry(state.positions, state.radii)
         history = self._tangential_displacement
-        not_touching = np.ones(len(history), bool)
-        not_touching[touching] = False
-        history[not_touching] = 0.0
+        _clear_history_except(history, touching)
         damping, friction, rolling = self._tables
         force = _wall_forces(touching, normals, overlaps, np.asarray(self.velocity, float), state.velocities,
                              state.angular_velocities, state.radii, state.masses, state.youngs_modulus,
@@ -227,10 +270,9 @@ class PlaneWall(_Wall):
         return float(-self.force @ self.normal)
 
     def _geometry(self, positions, radii):
-        overlaps = radii - (positions - self.point) @ self.normal
+        overlaps = _plane_overlaps(positions, radii, self.point, self.normal)
         touching = np.flatnonzero(overlaps > 0)
-        normals = np.broadcast_to(-self.normal, (len(touching), 3))
-        return touching, np.ascontiguousarray(normals), overlaps[touching]
+        return touching, np.ascontiguousarray(np.broadcast_to(-self.normal, (len(touching), 3))), overlaps[touching]
 
     def after_step(self, state, dt):
         """Move the plane with its prescribed velocity: point ← point + v Δt."""
@@ -256,16 +298,13 @@ class CylinderWall(_Wall):
         self.radius = float(radius)
 
     def _geometry(self, positions, radii):
-        relative = positions - self.axis_point
-        radial = relative - np.outer(relative @ self.axis_direction, self.axis_direction)
-        distance = np.sqrt(np.einsum("ij,ij->i", radial, radial))
-        overlaps = distance + radii - self.radius
+        overlaps, radial = _cylinder_overlaps(positions, radii, self.axis_point, self.axis_direction, self.radius)
         touching = np.flatnonzero(overlaps > 0)
-        on_axis = touching[distance[touching] == 0]
+        normals = radial[touching]
+        on_axis = touching[~np.any(normals != 0.0, axis=1)]
         if len(on_axis):
             raise ValueError(f"wall {self.name!r}: particle {int(on_axis[0])} sits on the axis and is wider "
                              f"than the mould (r = {radii[on_axis[0]]} m ≥ R = {self.radius} m)")
-        normals = radial[touching] / distance[touching, None]
         return touching, normals, overlaps[touching]
 
     def _position(self):

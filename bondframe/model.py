@@ -265,13 +265,14 @@ class Frame:
             raise ValueError(f"unknown load case {case!r}; defined: {sorted(self.loads) or 'none'}")
         return self.solve_cases(cases=[case], dofs=dofs, solver=solver, rtol=rtol)[case]
 
-    def solve_cases(self, cases=None, dofs="auto", solver="auto", rtol=1e-9, refinement_steps=0):
+    def solve_cases(self, cases=None, dofs="auto", solver="auto", rtol=1e-9, refinement="auto"):
         """Solve every load case from one factorisation → ``{case: StaticResult}``.
 
         dofs   : ``"auto"`` (planar/grid scenes use 3 DOFs per node), ``"3d"``, ``"planar"``, ``"grid"``.
         solver : ``"auto"``, ``"direct"`` (SuperLU) or ``"iterative"`` (PCG + AMG).
         rtol   : relative accuracy asked for; a condition estimate κ with κ·ε > rtol warns.
-        refinement_steps : steps of iterative refinement u += K⁻¹(f − K u) after the solve.
+        refinement : steps of mixed-precision iterative refinement u += K⁻¹(f − K u), the residual
+            evaluated in extended (long double) precision; ``"auto"`` = 3 steps when κ ε > rtol, else 0.
         """
         from .results import StaticResult
 
@@ -321,14 +322,16 @@ class Frame:
         seconds["factorisation"] = time.perf_counter() - start
         start = time.perf_counter()
         solution = scale[:, None] * linear.solve(scale[:, None] * rhs)
-        for _ in range(refinement_steps):  # fixed-precision iterative refinement
-            correction = rhs - K_ff @ solution
-            solution += scale[:, None] * linear.solve(scale[:, None] * correction)
         seconds["solve"] = time.perf_counter() - start
         start = time.perf_counter()
         condition = linear.condition_estimate()
         seconds["condition estimate"] = time.perf_counter() - start
         eps = np.finfo(float).eps
+        steps = (3 if condition * eps > rtol else 0) if refinement == "auto" else int(refinement)
+        if steps:
+            start = time.perf_counter()
+            solution = refine_in_extended_precision(K_ff, rhs, solution, scale, linear, steps)
+            seconds["refinement"] = time.perf_counter() - start
         if condition * eps > rtol:
             warnings.warn(
                 f"condition estimate {condition:.2e} of the scaled stiffness matrix: about "
@@ -418,6 +421,23 @@ class Frame:
         detail = f": {', '.join(items)}{more}" if items else ""
         return (f"mechanism: {error}; these DOFs {what}{detail} "
                 "(check end releases, loose nodes and supports)")
+
+
+def refine_in_extended_precision(matrix, rhs, solution, scale, linear, steps):
+    """Iterative refinement with the residual f − K u in long double (Wilkinson/Moler).
+
+    With the residual in higher precision the forward error falls to about ε as long as
+    κ ε < 1, instead of stalling at κ ε; the matrix itself keeps its double rounding.
+    """
+    wide = np.longdouble
+    K = sp.csr_matrix(matrix)
+    K_wide = sp.csr_matrix((K.data.astype(wide), K.indices, K.indptr), shape=K.shape)
+    u = solution.astype(wide)
+    f = rhs.astype(wide)
+    for _ in range(steps):
+        residual = f - K_wide @ u
+        u += (scale[:, None] * linear.solve(scale[:, None] * residual.astype(float))).astype(wide)
+    return u.astype(float)
 
 
 def condense_releases(K, releases):

@@ -273,3 +273,20 @@ def test_examples_reproduce_the_closed_forms(tmp_path):
     changes, roark, _, _ = load_example("s6_ring").main(tmp_path / "s6.png", (16, 64))
     assert changes[64] == pytest.approx(roark, rel=5e-3)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s2.png", "s3.png", "s4.png", "s6.png"]
+
+
+@pytest.mark.parametrize("ratio", [3.16e7, 1e8])
+def test_s4_extended_precision_refinement_recovers_the_sweep_tolerance(ratio):
+    """A plain solve is off by ~κε there; refinement with a long-double residual meets 1e-6."""
+    import warnings
+
+    from bondframe.model import ConditioningWarning
+
+    reference = s4.sway_closed_form(ratio).sway
+    frame, ids = portal_frame(ratio)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConditioningWarning)
+        plain = frame.solve_cases(refinement=0)["default"].displacements[ids["B"], 0]
+        refined = frame.solve_cases(refinement="auto")["default"].displacements[ids["B"], 0]
+    assert abs(refined / reference - 1) < 1e-6
+    assert abs(refined / reference - 1) < abs(plain / reference - 1)

@@ -1,21 +1,13 @@
 """Solving a verification scene while noting the solver's conditioning warning (SPEC 2).
 
 A ``ConditioningWarning`` says the condition estimate κ threatens the digits asked for
-(κ·ε > rtol). Verification rows record it instead of letting it escape, and check a
-result against max(tolerance, κ·ε) — what a backward-stable solve can promise.
+(κ·ε > rtol). Verification rows record it in their remarks instead of letting it escape.
 """
 from __future__ import annotations
 
 import warnings
 
-import numpy as np
-
 from ..model import ConditioningWarning
-
-
-def attainable_tolerance(tolerance, condition_estimate):
-    """max(tolerance, κ·ε): the relative accuracy a backward-stable solve can promise at condition κ."""
-    return max(tolerance, condition_estimate * np.finfo(float).eps)
 
 
 def solve_cases_noting_conditioning(frame, **options):

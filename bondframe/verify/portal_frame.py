@@ -20,7 +20,7 @@ from ..model import DEFAULT_CASE
 from ..section import circular_section, shear_modulus, shear_parameter
 from ..structures import portal_frame
 from .cantilever import tip_deflection
-from .conditioning import attainable_tolerance, solve_cases_noting_conditioning
+from .conditioning import solve_cases_noting_conditioning
 from .plotting import plot_error_against_time, pyplot, save_figure
 from .rows import FamilyReport, Row, stopwatch
 
@@ -158,7 +158,7 @@ def run(output_dir, quick=False):
                                       INPUTS["poisson_ratio"], INPUTS["shear_factor"])
     rigid_limit = rigid_beam_sway(**INPUTS)
     source = "closed form, condensed Timoshenko member stiffnesses (docs/portal_frame.md)"
-    rows, computed, references, warned, widened = [], [], [], [], []
+    rows, computed, references, warned = [], [], [], []
     solve_portal(1.0, 1, **INPUTS)   # warm-up: first-call costs stay out of the timings
     for ratio in ratios:
         sway, rotation, reactions, condition, warning, seconds = solve_portal(ratio, 1, **INPUTS)
@@ -169,11 +169,8 @@ def run(output_dir, quick=False):
         if warning:
             warned.append(ratio)
             remark += "; ConditioningWarning"
-        tolerance = attainable_tolerance(SWEEP_TOLERANCE, condition)
+        tolerance = SWEEP_TOLERANCE
         sweep_remark = remark
-        if tolerance > SWEEP_TOLERANCE:
-            widened.append(ratio)
-            sweep_remark += f"; tolerance κ·ε = {tolerance:.1e}: 1e-6 is below what double precision resolves here"
         case = f"S4 ratio {ratio:.3g}, 1 bond/member"
         rows.append(Row(case, "sway δ_B", sway, reference.sway, seconds, tolerance, "m", source, sweep_remark,
                         size=ratio))
@@ -225,9 +222,9 @@ def run(output_dir, quick=False):
                  "12EI/(h³(1+Φ)) ≈ 2.9e6 N/m at the same DOF; eliminating one beam end leaves the other with "
                  "(k₁ + a_b) − a_b²/(k₁ + a_b) ≈ 2k₁, a difference of two 1.6e17 numbers whose rounding "
                  "(ε a_b ≈ 35 N/m) is ~1e-5 of k₁. The ConditioningWarning (raised at ratios "
-                 f"{', '.join(f'{r:.2g}' for r in warned) or 'none'}) is legitimate for rtol = 1e-9: the "
-                 "errors it announces do appear (a long-double solve of the same double-precision matrix "
-                 "is off by only 1.2e-7 at ratio ≥ 1e7, so the rest is elimination round-off). Where κ·ε "
-                 f"exceeds 1e-6 (ratios {', '.join(f'{r:.2g}' for r in widened) or 'none'}) the sweep row is "
-                 "checked against κ·ε instead; the limit rows keep 1e-4.",
+                 f"{', '.join(f'{r:.2g}' for r in warned) or 'none'}) is legitimate for rtol = 1e-9: a plain "
+                 "double-precision solve is off by up to 1.8e-6 at ratio 3e7. Where it is raised the solver "
+                 "refines the answer with the residual in long double (Frame.solve_cases(refinement='auto')), "
+                 "which leaves only the double rounding of the matrix itself: ~1.2e-7 at ratio ≥ 1e7. Every "
+                 "sweep row is checked at 1e-6, the limit rows at 1e-4.",
                  "One bond per member is exact (nodal loads); subdivided members agree to round-off."])

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..section import circular_section, shear_modulus
 from ..structures import ring, ring_case_name
-from .conditioning import attainable_tolerance, solve_cases_noting_conditioning
+from .conditioning import solve_cases_noting_conditioning
 from .plotting import plot_error_against_time, pyplot, save_figure
 from .rows import FamilyReport, Row, stopwatch
 
@@ -161,10 +161,8 @@ def run(output_dir, quick=False):
         case = f"S6 {n} particles, {n} bonds, W = 1 N"
         if warning:
             warned.append(n)
-        exact = attainable_tolerance(EXACT_TOLERANCE, condition)
+        exact = EXACT_TOLERANCE
         noted = f"condition estimate {condition:.1e}" + ("; ConditioningWarning" if warning else "")
-        if exact > EXACT_TOLERANCE:
-            noted += f"; tolerance κ·ε = {exact:.1e}"
         for index, axis in enumerate(("h", "v")):
             computed = changes[unit][index]
             rows.append(Row(case, f"ΔD_{axis} vs Roark", computed, roark[index], seconds,

@@ -120,7 +120,10 @@ def _extrapolate(w1, w2, w3, ratio):
 
 
 def richardson(values, ratio=2.0):
-    """Extrapolate the last three of ``values`` (h, h/r, h/r²): p = log_r(Δ₁/Δ₂), w∞ = w₃ + Δ₂/(r^p − 1)."""
+    """Extrapolate the last three of ``values`` (h, h/r, h/r²).
+
+    p = log_r(Δ₁/Δ₂), w∞ = w₃ + Δ₂/(r^p − 1), with Δ₁ = w₂ − w₁, Δ₂ = w₃ − w₂.
+    """
     values = np.asarray(values, float)
     if values.size < 3:
         raise ValueError(f"Richardson extrapolation needs three refinements, got {values.size}")

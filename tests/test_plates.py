@@ -137,7 +137,8 @@ def test_calibrated_grid_16_beats_plain_grid(edges, load, aspect):
     assert abs(calibrated / reference - 1) < 0.01
 
 
-@pytest.mark.parametrize("edges, load, alpha", [("clamped", "uniform", 0.00126), ("simply supported", "point", 0.01160)])
+@pytest.mark.parametrize("edges, load, alpha", [("clamped", "uniform", 0.00126),
+                                                ("simply supported", "point", 0.01160)])
 def test_calibrated_grid_32_within_one_percent_of_alpha(edges, load, alpha):
     magnitude = 50.0 if load == "point" else 100.0
     w = centre_deflection(32, edges, load, magnitude, grid="calibrated")
@@ -203,7 +204,7 @@ def test_quick_family_passes(tmp_path):
     report = run(tmp_path, quick=True)
     assert report.passed
     assert all(path.exists() for path in report.figures)
-    checked = [row for row in report.rows if row.tolerance is not None and "calibrated grid 32" in row.quantity]
+    checked = [row for row in report.rows if row.tolerance is not None and row.quantity.startswith("calibrated 32×32")]
     assert len(checked) == 10
 
 

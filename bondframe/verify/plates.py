@@ -5,9 +5,9 @@ P = 50 N) and the 1.5 : 1 rectangle, t = 5 mm, E = 20 GPa, ν = 0.3; central P =
 uniform q = 100 Pa. References: the tabulated α of Timoshenko & Woinowsky-Krieger
 (δ = α P a²/D, α q a⁴/D, three significant figures); Navier's series for the simply supported
 plates (exact to 1e-7); scikit-fem Morley solutions refined by halving h and extrapolated
-(Richardson), with their own error. The plain grid is also compared with the Morley solution
-of *its own* continuum (the orthotropic plate of ``lattice_rigidities``), which it must
-approach: that shows its few per cent are the missing Poisson/twist coupling, not a bug.
+(Richardson), with their own error. The plain grid is also compared with the Navier or Morley
+solution of *its own* continuum (the orthotropic plate of ``lattice_rigidities``), which it
+must approach: that shows its few per cent are the missing Poisson/twist coupling, not a bug.
 """
 from __future__ import annotations
 
@@ -36,9 +36,9 @@ GRID_CELLS = {True: (8, 16, 32), False: (4, 8, 16, 32, 64)}
 MORLEY_REFINEMENTS = {True: (1, 2, 3, 4), False: (1, 2, 3, 4, 5, 6)}   #: 4 … 32 or 4 … 128 divisions
 GRID_TOLERANCE = 0.01          #: improved grid at 32 × 32 cells
 TABLE_TOLERANCE = 5e-3         #: converged Morley against the 3-significant-figure α
-OWN_CONTINUUM_TOLERANCE = 0.01  #: plain grid (≥ 32 cells) against Morley of its own orthotropic plate
-GRIDS = {"plain grid": ("plain", "half"), "calibrated grid": ("calibrated", "half"),
-         "plain grid, full edge bonds": ("plain", "full"), "calibrated grid, full edge bonds": ("calibrated", "full")}
+OWN_CONTINUUM_TOLERANCE = 0.01  #: plain grid (≥ 32 cells) against its own orthotropic plate
+GRIDS = {"plain": ("plain", "half"), "calibrated": ("calibrated", "half"),
+         "plain, full edge": ("plain", "full"), "calibrated, full edge": ("calibrated", "full")}
 
 
 def magnitude(load):
@@ -97,21 +97,21 @@ def run(output_dir, quick=False):
         runs, extrapolated = morley_series(edges, load, aspect, isotropic_rigidities(D, nu), MORLEY_REFINEMENTS[quick])
         morley_source = (f"Morley {runs[-1][0]}×{runs[-1][0]} Richardson (p = {extrapolated.rate:.2f}, finest "
                          f"solve error {extrapolated.error_estimate:.1e}, spread {extrapolated.spread:.1e})")
-        report.rows.append(Row(name, "Morley extrapolated δ vs α table", extrapolated.value, table,
+        report.rows.append(Row(name, "Morley limit vs α", extrapolated.value, table,
                                sum(s for _, _, s in runs), TABLE_TOLERANCE, "m", f"α = {alpha} (3 s.f.)",
                                morley_source))
         best, best_source = extrapolated.value, morley_source
         if edges == "simply supported":
             with stopwatch() as elapsed:
                 navier = navier_centre_deflection(a, aspect * a, D, load, magnitude(load))
-            report.rows.append(Row(name, "Morley extrapolated δ vs Navier series", extrapolated.value, navier,
+            report.rows.append(Row(name, "Morley limit vs Navier", extrapolated.value, navier,
                                    elapsed(), max(extrapolated.spread, 1e-6), "m", "Navier series",
                                    "tolerance = the extrapolation's own spread: checks that it is an honest bound"))
             navier_alpha = navier * D / (magnitude(load) * a ** (2 if load == "point" else 4))
             best, best_source = navier, f"Navier series (α = {navier_alpha:.6f})"
         series[(name, "Morley")] = []
         for cells, w, seconds in runs:
-            row = Row(name, f"Morley {cells}×{cells} δ centre", w, best, seconds, None, "m", best_source,
+            row = Row(name, f"Morley {cells}×{cells} δ", w, best, seconds, None, "m", best_source,
                       "mesh divisions per side", cells)
             report.rows.append(row)
             series[(name, "Morley")].append(row)
@@ -135,26 +135,27 @@ def run(output_dir, quick=False):
                 remark = result.active_dofs
                 if grid == "plain":
                     remark += "; plain grid lacks Poisson/twist coupling (reported, not checked)"
-                row = Row(name, f"{label} {cells}×{cells} δ centre", w, best, seconds, tolerance, "m",
+                row = Row(name, f"{label} {cells}×{cells} δ", w, best, seconds, tolerance, "m",
                           best_source, remark, cells)
                 report.rows.append(row)
                 series[(name, label)].append(row)
-                report.rows.append(Row(name, f"{label} {cells}×{cells} δ centre vs α table", w, table, seconds,
+                report.rows.append(Row(name, f"{label} {cells}×{cells} δ vs α", w, table, seconds,
                                        tolerance, "m", f"α = {alpha} (3 s.f.)", remark, cells))
-                if label == "plain grid":
+                if label == "plain":
                     report.rows.append(Row(
-                        name, f"plain grid {cells}×{cells} vs its own orthotropic continuum", w, own_limit,
+                        name, f"plain {cells}×{cells} vs own plate", w, own_limit,
                         seconds, OWN_CONTINUUM_TOLERANCE if cells >= 32 else None, "m", own_source,
                         "the plain grid's limit is this plate, not Kirchhoff's", cells))
     report.remarks += [
-        "The plain grid stores ½D[κxx² + κyy² + 2κxy²/(1+ν)]: no Poisson coupling, twist 1/(1−ν²) too stiff. "
-        "It converges to the orthotropic plate with those rigidities (rows 'own orthotropic continuum'), "
-        "softer than Kirchhoff by the amounts in the 'plain grid' rows.",
+        "The plain grid stores ½D[κxx² + κyy² + 2κxy²/(1+ν)]: no Poisson coupling, "
+        "twist 1/(1−ν²) too stiff. "
+        "It converges to the orthotropic plate with those rigidities (rows 'vs own plate'), "
+        "softer than Kirchhoff by the amounts in the 'plain' rows.",
         "The source (SPEC 8) reports −6.9 % … −4.4 % for the clamped centre load; this grid is softer "
         "(+) than Kirchhoff: with D12 + 2 D66 = 0.77 D instead of D it cannot be stiffer.",
         "Calibrated grid: diagonals with bending √2 ν D Δ and no torsion, axis bonds (1−ν) D Δ and torsion "
         "(1−3ν) D Δ reproduce the plate energy of every constant curvature exactly (docs/plates.md).",
-        "Edge bonds carry half properties (strip Δ/2); 'full edge bonds' rows measure the alternative on the "
+        "Edge bonds carry half properties (strip Δ/2); 'full edge' rows measure the alternative on the "
         "simply supported plates, where edge-bond torsion matters.",
         "Uniform q is lumped to every node on its tributary area (q Δ² inside, half on edges, a quarter at "
         "corners); loads on supported nodes go to the reactions.",

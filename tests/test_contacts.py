@@ -252,3 +252,14 @@ def test_per_type_tables_pick_the_pair_value():
     mixed, _ = one_step_forces(HertzMindlinContacts(ContactParameters(restitution=table)), state)
     uniform, _ = one_step_forces(HertzMindlinContacts(ContactParameters(restitution=0.3)), state)
     np.testing.assert_allclose(mixed, uniform, rtol=1e-14)
+
+
+def test_impact_verification_family_passes_in_quick_mode(tmp_path):
+    """D1 (Chung & Ooi tests 1–4): every toleranced row within 1 %, the time-step plot written."""
+    from dynamics.verify import impacts
+
+    report = impacts.run(tmp_path, quick=True)
+    failed = [(row.case, row.quantity, row.relative_error) for row in report.rows if not row.passed]
+    assert not failed
+    assert sum(row.tolerance is not None for row in report.rows) >= 20
+    assert all(path.exists() for path in report.figures)

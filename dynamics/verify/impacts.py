@@ -74,19 +74,13 @@ def sliding_impulse_theory(normal_speed, tangential_speed, friction, restitution
 
 
 def advance(state, components, dt, steps, observe=None):
-    """Run ``steps`` velocity-Verlet steps of the engine; ``observe(state)`` after each step."""
+    """Run up to ``steps`` velocity-Verlet steps of the engine; ``observe(state)`` after each, True stops."""
     engine = Engine(state, components, dt, check_every=0)   # a head-on impact brings KE to ~0 and back
     for _ in range(steps):
         engine.step()
-        if observe is not None:
-            observe(state)
+        if observe is not None and observe(state):
+            break
     return state
-
-
-def _sphere(material, position, velocity):
-    m = MATERIALS[material]
-    return State.from_particles([position], m["radius"], m["density"], m["youngs_modulus"], m["poisson_ratio"],
-                                velocities=[velocity])
 
 
 def _crossing_time(times, overlaps, index):
@@ -95,20 +89,30 @@ def _crossing_time(times, overlaps, index):
     return times[index] + (times[index + 1] - times[index]) * d0 / (d0 - d1)
 
 
-def _impact_measurements(times, overlaps, forces):
-    """(contact duration s, peak force N) from per-step overlaps and normal forces."""
+def _run_impact(state, components, dt, steps_per_contact, overlap_of, normal_force_of):
+    """Run until the bodies separate; returns (measured contact duration s, peak normal force N)."""
+    times, overlaps, forces = [state.time], [overlap_of(state)], [0.0]
+
+    def observe(s):
+        times.append(s.time)
+        overlaps.append(overlap_of(s))
+        forces.append(normal_force_of())
+        return overlaps[-1] <= 0.0 < max(overlaps)
+
+    advance(state, components, dt, 20 * steps_per_contact, observe)
+    overlaps = np.array(overlaps)
+    if overlaps[-1] > 0 or not np.any(overlaps > 0):
+        raise RuntimeError(f"impact did not end within {20 * steps_per_contact} steps")
     inside = np.flatnonzero(overlaps > 0)
-    first, last = inside[0], inside[-1]
-    start = _crossing_time(times, overlaps, first - 1)
-    end = _crossing_time(times, overlaps, last)
-    return end - start, float(np.max(forces))
+    duration = _crossing_time(times, overlaps, inside[-1]) - _crossing_time(times, overlaps, inside[0] - 1)
+    return duration, float(np.max(forces))
 
 
 def normal_sphere_impact(material, speed, steps_per_contact=1000, restitution=1.0):
-    """Two identical spheres, approach speed v (m/s): (t_c, F_max, rebound ratio, theory tuple)."""
+    """Two identical spheres, approach speed v (m/s): (t_c, F_max, rebound ratio, (Hertz t_c, Hertz F_max))."""
     m = MATERIALS[material]
     r = m["radius"]
-    state = State.from_particles([[0, 0, 0], [2 * r + 1e-9 * r, 0, 0]], r, m["density"], m["youngs_modulus"],
+    state = State.from_particles([[0, 0, 0], [2 * r * (1 + 1e-9), 0, 0]], r, m["density"], m["youngs_modulus"],
                                  m["poisson_ratio"], velocities=[[0.5 * speed, 0, 0], [-0.5 * speed, 0, 0]])
     mass_star = 0.5 * state.masses[0]
     radius_star = 0.5 * r
@@ -116,41 +120,29 @@ def normal_sphere_impact(material, speed, steps_per_contact=1000, restitution=1.
                                                  m["youngs_modulus"], m["poisson_ratio"]))
     duration = hertz_contact_time(mass_star, radius_star, youngs_star, speed)
     contacts = HertzMindlinContacts(ContactParameters(restitution=restitution, sliding_friction=0.0), skin=0.1 * r)
-    dt = duration / steps_per_contact
-    times, overlaps, forces = [0.0], [state.radii.sum() - np.ptp(state.positions[:, 0])], [0.0]
 
-    def observe(s):
-        times.append(s.time)
-        overlaps.append(2 * r - (s.positions[1, 0] - s.positions[0, 0]))
-        snapshot = contacts.snapshot()
-        forces.append(snapshot.normal_forces[0] if len(snapshot.normal_forces) else 0.0)
+    def normal_force():
+        return float(np.sum(contacts.snapshot().normal_forces))
 
-    advance(state, [contacts], dt, int(1.3 * steps_per_contact), observe)
-    measured_duration, peak = _impact_measurements(np.array(times), np.array(overlaps), np.array(forces))
+    measured_duration, peak = _run_impact(state, [contacts], duration / steps_per_contact, steps_per_contact,
+                                          lambda s: 2 * r - (s.positions[1, 0] - s.positions[0, 0]), normal_force)
     rebound = (state.velocities[1, 0] - state.velocities[0, 0]) / speed
     return measured_duration, peak, rebound, (duration, hertz_peak_force(mass_star, radius_star, youngs_star, speed))
 
 
 def wall_impact(material, normal_speed, tangential_speed=0.0, restitution=1.0, friction=0.0,
                 steps_per_contact=1000):
-    """Sphere hitting a rigid plane z = 0: (rebound ratio, Δv_t m/s, ω r m/s, t_c, F_max, theory t_c, F_max)."""
+    """Sphere hitting a rigid plane z = 0: dict of rebound ratio, Δv_t and ω r (m/s), t_c, F_max and theory."""
     m = MATERIALS[material]
     r = m["radius"]
-    state = _sphere(material, [0, 0, r * (1 + 1e-9)], [tangential_speed, 0, -normal_speed])
+    state = State.from_particles([[0, 0, r * (1 + 1e-9)]], r, m["density"], m["youngs_modulus"], m["poisson_ratio"],
+                                 velocities=[[tangential_speed, 0, -normal_speed]])
     youngs_star = float(effective_youngs_modulus(m["youngs_modulus"], m["poisson_ratio"], np.inf, 0.0))
     mass = float(state.masses[0])
     duration = hertz_contact_time(mass, r, youngs_star, normal_speed)
     wall = PlaneWall([0, 0, 0], [0, 0, 1], restitution=restitution, sliding_friction=friction)
-    dt = duration / steps_per_contact
-    times, overlaps, forces = [0.0], [0.0], [0.0]
-
-    def observe(s):
-        times.append(s.time)
-        overlaps.append(r - s.positions[0, 2])
-        forces.append(wall.normal_force)
-
-    advance(state, [wall], dt, int(1.3 * steps_per_contact), observe)
-    measured_duration, peak = _impact_measurements(np.array(times), np.array(overlaps), np.array(forces))
+    measured_duration, peak = _run_impact(state, [wall], duration / steps_per_contact, steps_per_contact,
+                                          lambda s: r - s.positions[0, 2], lambda: wall.normal_force)
     return dict(rebound=state.velocities[0, 2] / normal_speed,
                 tangential_change=tangential_speed - state.velocities[0, 0],
                 spin_speed=state.angular_velocities[0, 1] * r,
@@ -200,7 +192,7 @@ def oblique_wall_reference(material, normal_speed, tangential_speed, friction):
     duration = hertz_contact_time(mass, r, youngs_star, normal_speed)
     y0 = [1e-12 * r, normal_speed, 0.0, tangential_speed, 0.0]
     solution = solve_ivp(rhs, (0, 3 * duration), y0, events=separated, rtol=1e-10, atol=1e-14,
-                         max_step=duration / 2000)
+                         max_step=duration / 200)
     final = solution.y[:, -1]
     return tangential_speed - final[3], final[4] * r
 
@@ -266,7 +258,7 @@ def run(output_dir, quick=False) -> FamilyReport:
         change, spin_speed, sliding = sliding_impulse_theory(normal_speed, tangential_speed, friction, 1.0)
         ode_change, ode_spin_speed = oblique_wall_reference(material, normal_speed, tangential_speed, friction)
         ode = "scipy RK45 of the Hertz–Mindlin sphere–plane equations"
-        regime = "gross sliding" if sliding else "sticking regime"
+        regime = "gross sliding" if sliding else "rigid-body criterion: sticking"
         report.rows += [
             Row(case, "rebound spin ω r", result["spin_speed"], ode_spin_speed, seconds, tolerance, "m/s", ode,
                 regime, size=fine),
@@ -281,7 +273,12 @@ def run(output_dir, quick=False) -> FamilyReport:
                     "reported only: the code's lever arm is r − δ, the theory's r", size=fine)]
     report.figures.append(_time_step_study(output_dir, quick))
     report.remarks += [
-        "Integrated by dynamics.engine.Engine (velocity Verlet).",
+        "Integrated by dynamics.engine.Engine (velocity Verlet) with its kinetic-energy blow-up check off: "
+        "a head-on impact brings the kinetic energy to ~0 and back, which that check mistakes for a blow-up.",
+        "Restitution converges at first order in Δt (the damping force sees the half-step velocity); "
+        "t_c and F_max at second order (figure).",
+        "In the sticking regime the rigid-body value Δv_t = 2/7 v_t0 is not a reference: tangential elasticity "
+        "(Mindlin stiffness) makes the contact point spring back; the ODE of the same law is used instead.",
         "Oblique cases use e = 1; rigid-body theory neglects the lever arm r − δ used by the code (~δ/r).",
         "Material data as documented in MATERIALS; the references are closed forms, not published curves.",
     ]
@@ -291,6 +288,7 @@ def run(output_dir, quick=False) -> FamilyReport:
 def _time_step_study(output_dir, quick):
     """Relative error of t_c, F_max and e (glass spheres / plane) against Δt/t_c; returns the PNG path."""
     import matplotlib
+    import matplotlib.ticker
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -307,7 +305,10 @@ def _time_step_study(output_dir, quick):
     ratios = 1.0 / np.array(resolutions)
     for label, values in errors.items():
         axes.loglog(ratios, np.maximum(values, 1e-16), "o-", label=label)
-    axes.loglog(ratios, 0.5 * ratios**2 / ratios[0] ** 2 * max(v[0] for v in errors.values()), "k:", label="∝ Δt²")
+    anchor = errors["peak force"][-1]
+    axes.loglog(ratios, anchor * (ratios / ratios[-1]) ** 2, "k:", label="∝ Δt²")
+    axes.loglog(ratios, errors["restitution e = 0.5"][-1] * ratios / ratios[-1], "k--", label="∝ Δt")
+    axes.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     axes.set_xlabel("Δt / t_c")
     axes.set_ylabel("relative error")
     axes.set_title("D1 impacts: error against time step")

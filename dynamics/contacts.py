@@ -132,7 +132,11 @@ def _pair_forces(pairs, excluded, positions, velocities, angular_velocities, rad
                  youngs_modulus, poisson_ratio, type_id, damping_table, friction_table,
                  rolling_table, tangential_displacement, dt, forces, moments,
                  overlaps, normal_forces, tangential_forces):
-    """Add the Hertz–Mindlin forces of all candidate pairs; update δ_t in place."""
+    """Add the Hertz–Mindlin forces of all candidate pairs; update δ_t in place.
+
+    Returns the index of the first non-excluded pair whose centres coincide (no normal), −1 if none.
+    """
+    coincident = -1
     for p in range(pairs.shape[0]):
         a = pairs[p, 0]
         b = pairs[p, 1]
@@ -141,6 +145,8 @@ def _pair_forces(pairs, excluded, positions, velocities, angular_velocities, rad
         gz = positions[b, 2] - positions[a, 2]
         distance = math.sqrt(gx * gx + gy * gy + gz * gz)
         overlap = radii[a] + radii[b] - distance
+        if distance == 0.0 and not excluded[p] and coincident < 0:
+            coincident = p
         if excluded[p] or overlap <= 0.0 or distance == 0.0:
             if overlaps[p] != 0.0 or normal_forces[p] != 0.0 or tangential_displacement[p, 0] != 0.0 \
                     or tangential_displacement[p, 1] != 0.0 or tangential_displacement[p, 2] != 0.0:
@@ -187,6 +193,21 @@ def _pair_forces(pairs, excluded, positions, velocities, angular_velocities, rad
             tangential_forces[p, k] = tangential_force[k]
         overlaps[p] = overlap
         normal_forces[p] = normal_force
+    return coincident
+
+
+def check_particles_unchanged(state, n_particles, n_types, owner):
+    """Raise if the particle count changed or a type_id lies outside the parameter tables of ``owner``."""
+    if len(state.radii) != n_particles:
+        raise ValueError(f"{owner}: the state has {len(state.radii)} particles, the component was set up "
+                         f"for {n_particles}; create a new component")
+    if n_particles and int(np.max(state.type_id)) >= n_types:
+        bad = int(np.flatnonzero(np.asarray(state.type_id) >= n_types)[0])
+        raise ValueError(f"{owner}: particle {bad} has type_id {int(state.type_id[bad])} but the parameters "
+                         f"cover types 0..{n_types - 1}")
+    if n_particles and int(np.min(state.type_id)) < 0:
+        bad = int(np.flatnonzero(np.asarray(state.type_id) < 0)[0])
+        raise ValueError(f"{owner}: particle {bad} has a negative type_id {int(state.type_id[bad])}")
 
 
 def _type_table(value, n_types, what):
@@ -264,6 +285,7 @@ class HertzMindlinContacts:
     def _prepare(self, state):
         n_types = int(np.max(state.type_id)) + 1 if len(state.type_id) else 1
         self._tables = self.parameters.tables(n_types)
+        self._n_particles = len(state.radii)
         skin = self.skin if self.skin is not None else 0.2 * float(np.min(state.radii))
         self.neighbours = NeighbourList(skin)
 
@@ -271,6 +293,7 @@ class HertzMindlinContacts:
         """Add contact forces (N) and moments (N m) into ``forces`` and ``moments`` (n, 3)."""
         if self._tables is None:
             self._prepare(state)
+        check_particles_unchanged(state, self._n_particles, len(self._tables[0]), self.name)
         old_pairs = self.neighbours.pairs
         if self.neighbours.update(state.positions, state.radii, state.bonds):
             self._history = _carry_history(old_pairs, self._history, self.neighbours.pairs, len(state.radii))
@@ -284,11 +307,15 @@ class HertzMindlinContacts:
             self._tangential_forces = np.zeros((count, 3))
         excluded = self.neighbours.bonded_and_intact(state.bond_intact)
         damping, friction, rolling = self._tables
-        _pair_forces(self.neighbours.pairs, excluded, state.positions, state.velocities,
-                     state.angular_velocities, state.radii, state.masses, state.youngs_modulus,
-                     state.poisson_ratio, np.asarray(state.type_id, np.int64), damping, friction, rolling,
-                     self._history, float(dt), forces, moments, self._overlaps, self._normal_forces,
-                     self._tangential_forces)
+        coincident = _pair_forces(
+            self.neighbours.pairs, excluded, state.positions, state.velocities, state.angular_velocities,
+            state.radii, state.masses, state.youngs_modulus, state.poisson_ratio,
+            np.asarray(state.type_id, np.int64), damping, friction, rolling, self._history, float(dt), forces,
+            moments, self._overlaps, self._normal_forces, self._tangential_forces)
+        if coincident >= 0:
+            a, b = self.neighbours.pairs[coincident]
+            raise ValueError(f"{self.name}: particles {a} and {b} sit at the same point {state.positions[a].tolist()}; "
+                             "their contact normal is undefined")
         active = self._overlaps > 0
         self.active_contacts = int(np.count_nonzero(active))
         self.load_carrying_contacts = int(np.count_nonzero(active & (self._normal_forces > 0)))

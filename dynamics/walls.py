@@ -16,7 +16,7 @@ import math
 import numba
 import numpy as np
 
-from .contacts import cross, damping_ratio, hertz_mindlin_law, rolling_resistance, row
+from .contacts import check_particles_unchanged, cross, damping_ratio, hertz_mindlin_law, rolling_resistance, row
 
 
 @numba.njit(cache=True)
@@ -204,6 +204,8 @@ class _Wall:
         """Add wall contact forces (N) and moments (N m); record the force on the wall."""
         if self._tables is None:
             self._prepare(state)
+        check_particles_unchanged(state, len(self._tangential_displacement), len(self._tables[0]),
+                                  f"wall {self.name!r}")
         touching, normals, overlaps = self._geometry(state.positions, state.radii)
         history = self._tangential_displacement
         _clear_history_except(history, touching)
@@ -217,9 +219,6 @@ class _Wall:
         self.contacts = len(touching)
         if dt > 0:          # the engine's initial evaluation (Δt = 0) is not a step
             self._record.append(state.time, force, self.max_overlap, self.contacts)
-
-    def after_step(self, state, dt):
-        """Rigid walls do not move unless a subclass says so."""
 
     @property
     def record(self):
@@ -254,7 +253,8 @@ class _Wall:
 class PlaneWall(_Wall):
     """Rigid plane through ``point`` (m) with unit ``normal`` pointing to the particles' side.
 
-    ``velocity`` (m/s) is prescribed: ``after_step`` moves the plane by velocity·Δt (a platen).
+    ``velocity`` (m/s) is prescribed: ``before_step`` moves the plane by velocity·Δt (a platen), so
+    that forces at t + Δt see the plane and the particles at the same time.
     ``normal_force`` is the compressive force of the particles on the plane (N, ≥ 0 when pressed).
     """
 
@@ -274,8 +274,8 @@ class PlaneWall(_Wall):
         touching = np.flatnonzero(overlaps > 0)
         return touching, np.ascontiguousarray(np.broadcast_to(-self.normal, (len(touching), 3))), overlaps[touching]
 
-    def after_step(self, state, dt):
-        """Move the plane with its prescribed velocity: point ← point + v Δt."""
+    def before_step(self, state, dt):
+        """Move the plane to its position at t + Δt, point ← point + v Δt, before the particles drift there."""
         self.point += self.velocity * dt
 
     def _position(self):

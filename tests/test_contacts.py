@@ -263,3 +263,28 @@ def test_impact_verification_family_passes_in_quick_mode(tmp_path):
     assert not failed
     assert sum(row.tolerance is not None for row in report.rows) >= 20
     assert all(path.exists() for path in report.figures)
+
+
+def test_stored_tangential_displacement_turns_with_the_contact_plane():
+    """Rigidly rotating a stuck contact (no velocity) keeps |F_t| and turns it into the new tangent plane."""
+    overlap = 2e-5
+    state = pair_state(overlap, velocity_b=(0, 0.02, 0))
+    contacts = HertzMindlinContacts(ContactParameters(restitution=1.0, sliding_friction=10.0))
+    one_step_forces(contacts, state, dt=1e-6)
+    before = contacts.snapshot().tangential_forces[0]
+    angle = 0.3                                     # rotate B about the z axis through A
+    rotation = np.array([[np.cos(angle), -np.sin(angle), 0], [np.sin(angle), np.cos(angle), 0], [0, 0, 1]])
+    state.positions[1] = rotation @ state.positions[1]
+    state.velocities[:] = 0
+    one_step_forces(contacts, state, dt=1e-6)
+    after = contacts.snapshot().tangential_forces[0]
+    normal = state.positions[1] / np.linalg.norm(state.positions[1])
+    assert np.linalg.norm(after) == pytest.approx(np.linalg.norm(before), rel=1e-12)
+    assert abs(after @ normal) < 1e-12 * np.linalg.norm(after)
+    np.testing.assert_allclose(after, rotation @ before, rtol=1e-9)
+
+
+def test_coincident_particles_raise_naming_the_pair():
+    state = pair_state(R_A + R_B)                  # centres at the same point
+    with pytest.raises(ValueError, match="particles 0 and 1 sit at the same point"):
+        one_step_forces(HertzMindlinContacts(ContactParameters()), state)

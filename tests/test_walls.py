@@ -173,3 +173,31 @@ def test_negative_wall_friction_is_rejected_with_the_wall_name():
     state = State.from_particles([[0, 0, 1e-3]], 2e-3, RHO, E_P, NU_P)
     with pytest.raises(ValueError, match="'platen'.*sliding_friction"):
         one_step_forces(PlaneWall([0, 0, 0], [0, 0, 1], sliding_friction=-1, name="platen"), state)
+
+
+def test_platen_force_is_evaluated_at_the_platen_position_of_the_same_time():
+    """A held particle pressed by a platen at v: F(t) = Hertz(δ = v t − gap) at every recorded t."""
+    radius, gap, speed, dt = 2e-3, 1e-7, 0.1, 1e-8
+    state = State.from_particles([[0, 0, 0]], radius, RHO, E_P, NU_P)
+    state.fixed[:] = True
+    platen = PlaneWall([0, 0, radius + gap], [0, 0, -1], velocity=(0, 0, -speed), youngs_modulus=E_W,
+                       poisson_ratio=NU_W, restitution=1.0, name="top")
+    Engine(state, [platen], dt).run(40)
+    record = platen.record
+    overlap = np.clip(speed * record["time"] - gap, 0, None)
+    np.testing.assert_allclose(record["max_overlap"], overlap, rtol=1e-9, atol=1e-18)
+    hertz = 4 / 3 * wall_youngs_star() * math.sqrt(radius) * overlap**1.5
+    np.testing.assert_allclose(record["force"][:, 2], hertz, rtol=1e-9, atol=1e-12 * hertz.max())
+    assert platen.normal_force == pytest.approx(hertz[-1], rel=1e-9)
+
+
+def test_changed_particle_count_or_unknown_type_is_rejected():
+    state = State.from_particles([[0, 0, 1e-3]], 2e-3, RHO, E_P, NU_P)
+    wall = PlaneWall([0, 0, 0], [0, 0, 1], name="floor")
+    one_step_forces(wall, state)
+    state.type_id[0] = 3
+    with pytest.raises(ValueError, match="floor.*particle 0 has type_id 3"):
+        one_step_forces(wall, state)
+    bigger = State.from_particles([[0, 0, 1e-3], [0, 0, 1]], 2e-3, RHO, E_P, NU_P)
+    with pytest.raises(ValueError, match="2 particles"):
+        one_step_forces(wall, bigger)

@@ -218,3 +218,12 @@ def test_example_runs_and_is_within_one_percent(tmp_path):
     spec.loader.exec_module(example)
     deflection, reference, picture = example.main(16, tmp_path / "pictures" / "plate.png")
     assert deflection == pytest.approx(reference, rel=0.01) and picture.exists()
+
+
+@pytest.mark.parametrize("grid", ["plain", "calibrated"])
+def test_supports_carry_the_whole_load(grid):
+    plate = support_edges(beam_grid_plate(1.0, 1.5, 8, T, E, NU, grid=grid), "simply supported")
+    load_plate(plate, "uniform", 100.0)
+    result = plate.frame.solve(rtol=1e-6)
+    assert result.reactions[:, 2].sum() == pytest.approx(-150.0, rel=1e-9)
+    assert result.residual < 1e-9

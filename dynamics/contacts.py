@@ -320,6 +320,18 @@ class HertzMindlinContacts:
         self.active_contacts = int(np.count_nonzero(active))
         self.load_carrying_contacts = int(np.count_nonzero(active & (self._normal_forces > 0)))
 
+    def elastic_energy(self, state):
+        """Σ 8/15 E* √r* δ_n^{5/2} over the active contacts of the last step (J): the normal Hertz energy.
+
+        The tangential spring (stiffness varying with δ_n) has no exact potential and is left out.
+        """
+        pairs, overlaps = self.snapshot()[:2]
+        a, b = pairs[:, 0], pairs[:, 1]
+        youngs_star = effective_youngs_modulus(state.youngs_modulus[a], state.poisson_ratio[a],
+                                               state.youngs_modulus[b], state.poisson_ratio[b])
+        radius_star = state.radii[a] * state.radii[b] / (state.radii[a] + state.radii[b])
+        return float(np.sum(8.0 / 15.0 * youngs_star * np.sqrt(radius_star) * overlaps**2.5))
+
     def snapshot(self) -> ContactSnapshot:
         """Active contacts of the last ``add_forces`` call (copies)."""
         active = self._overlaps > 0

@@ -16,7 +16,8 @@ import math
 import numba
 import numpy as np
 
-from .contacts import check_particles_unchanged, cross, damping_ratio, hertz_mindlin_law, rolling_resistance, row
+from .contacts import (check_particles_unchanged, cross, damping_ratio, effective_youngs_modulus, hertz_mindlin_law,
+                       rolling_resistance, row)
 
 
 @numba.njit(cache=True)
@@ -170,6 +171,7 @@ class _Wall:
         self._tables = None
         self._tangential_displacement = None
         self._pending = None
+        self._touching = (np.zeros(0, np.int64), np.zeros(0))
         self.velocity = np.zeros(3)     #: wall velocity (m/s)
         self._record = _Record()
         self.force = np.zeros(3)        #: force of the particles on the wall in the last step (N)
@@ -217,8 +219,16 @@ class _Wall:
         self.force = force
         self.max_overlap = float(np.max(overlaps, initial=0.0))
         self.contacts = len(touching)
+        self._touching = (touching, overlaps)
         if dt > 0:          # the engine's initial evaluation (Δt = 0) is not a step
             self._record.append(state.time, force, self.max_overlap, self.contacts)
+
+    def elastic_energy(self, state):
+        """Σ 8/15 E* √r δ_n^{5/2} over the particles touching the wall in the last step (J)."""
+        touching, overlaps = self._touching
+        youngs_star = effective_youngs_modulus(state.youngs_modulus[touching], state.poisson_ratio[touching],
+                                               self.youngs_modulus, self.poisson_ratio)
+        return float(np.sum(8.0 / 15.0 * youngs_star * np.sqrt(state.radii[touching]) * overlaps**2.5))
 
     @property
     def record(self):

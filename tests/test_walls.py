@@ -201,3 +201,40 @@ def test_changed_particle_count_or_unknown_type_is_rejected():
     bigger = State.from_particles([[0, 0, 1e-3], [0, 0, 1]], 2e-3, RHO, E_P, NU_P)
     with pytest.raises(ValueError, match="2 particles"):
         one_step_forces(wall, bigger)
+
+
+def granular_gas(skin, steps=1500, dt=2e-8):
+    """60 elastic, frictionless spheres in a cylinder between two platens, random velocities."""
+    from dynamics.contacts import ContactParameters, HertzMindlinContacts
+
+    rng = np.random.default_rng(11)
+    n, radius = 60, 1e-3
+    grid = np.array([(x, y, z) for x in range(-2, 2) for y in range(-2, 2) for z in range(4)], float)[:n]
+    positions = (grid + 0.5) * 2.15 * radius
+    state = State.from_particles(positions, rng.uniform(0.95, 1.05, n) * radius, RHO, E_P, NU_P,
+                                 velocities=rng.normal(scale=5.0, size=(n, 3)))
+    contacts = HertzMindlinContacts(ContactParameters(restitution=1.0, sliding_friction=0.0), skin=skin)
+    walls = [CylinderWall([0, 0, 0], [0, 0, 1], 5.65 * radius, E_W, NU_W, 1.0, 0.0, name="mould"),
+             PlaneWall([0, 0, 0], [0, 0, 1], youngs_modulus=E_W, poisson_ratio=NU_W, restitution=1.0,
+                       sliding_friction=0.0, name="bottom"),
+             PlaneWall([0, 0, 8.7 * radius], [0, 0, -1], youngs_modulus=E_W, poisson_ratio=NU_W, restitution=1.0,
+                       sliding_friction=0.0, name="top")]
+    engine = Engine(state, [contacts, *walls], dt)
+    energies = []
+    for _ in range(steps):
+        engine.step()
+        kinetic = 0.5 * state.masses @ np.sum(state.velocities**2, axis=1)
+        energies.append(kinetic + contacts.elastic_energy(state) + sum(w.elastic_energy(state) for w in walls))
+    return state, contacts, walls, np.array(energies)
+
+
+def test_elastic_frictionless_gas_conserves_energy_and_skin_does_not_change_the_trajectory():
+    state, contacts, walls, energies = granular_gas(skin=2e-4)
+    exact_state, exact_contacts, _, _ = granular_gas(skin=0.0)          # rebuilt every step
+    assert 1 < contacts.neighbours.builds < exact_contacts.neighbours.builds
+    assert sum(len(w.record["time"][w.record["contacts"] > 0]) for w in walls) > 10   # walls were hit
+    np.testing.assert_allclose(state.positions, exact_state.positions, rtol=0, atol=1e-15)
+    _, _, _, coarse_energies = granular_gas(skin=2e-4, steps=750, dt=4e-8)
+    drift, coarse_drift = np.ptp(energies) / energies[0], np.ptp(coarse_energies) / coarse_energies[0]
+    assert drift < 1e-5                  # total energy (kinetic + Hertz) conserved ...
+    assert coarse_drift / drift > 3.0    # ... to second order in Δt

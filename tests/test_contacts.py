@@ -255,7 +255,7 @@ def test_per_type_tables_pick_the_pair_value():
 
 
 def test_impact_verification_family_passes_in_quick_mode(tmp_path):
-    """D1 (Chung & Ooi tests 1–4): every toleranced row within 1 %, the time-step plot written."""
+    """D-impacts (Chung & Ooi tests 1–4): every toleranced row within 1 %, the time-step plot written."""
     from dynamics.verify import impacts
 
     report = impacts.run(tmp_path, quick=True)

@@ -1,4 +1,4 @@
-"""Verification family D1: single impacts against Hertz theory (Chung & Ooi 2011 tests 1–4).
+"""Verification family D-impacts: single impacts against Hertz theory (Chung & Ooi 2011 tests 1–4).
 
 Cases (after Chung & Ooi, Granular Matter 13 (2011) 643–656; the material data are
 documented inputs, and the references are the closed forms that benchmark itself uses):
@@ -202,7 +202,7 @@ def run(output_dir, quick=False) -> FamilyReport:
     output_dir = Path(output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
     report = FamilyReport(
-        name="D1", title="Single impacts: Hertz–Mindlin contacts (Chung & Ooi 2011 tests 1–4)",
+        name="D-impacts", title="Single impacts: Hertz–Mindlin contacts (Chung & Ooi 2011 tests 1–4)",
         reference="Hertz impact theory (t_c, F_max), restitution e, rigid-body oblique impact "
                   "theory in gross sliding; scipy RK45 of the same contact law in the sticking regime",
         inputs={name: dict(values) for name, values in MATERIALS.items()})
@@ -280,7 +280,8 @@ def run(output_dir, quick=False) -> FamilyReport:
         "In the sticking regime the rigid-body value Δv_t = 2/7 v_t0 is not a reference: tangential elasticity "
         "(Mindlin stiffness) makes the contact point spring back; the ODE of the same law is used instead.",
         "Oblique cases use e = 1; rigid-body theory neglects the lever arm r − δ used by the code (~δ/r).",
-        "Material data as documented in MATERIALS; the references are closed forms, not published curves.",
+        "Material data in MATERIALS are the benchmark's inputs as recalled, not re-checked against the paper; "
+        "the references are closed forms (and an ODE of the same law), not the paper's published curves.",
     ]
     return report
 
@@ -311,10 +312,10 @@ def _time_step_study(output_dir, quick):
     axes.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     axes.set_xlabel("Δt / t_c")
     axes.set_ylabel("relative error")
-    axes.set_title("D1 impacts: error against time step")
+    axes.set_title("D-impacts: error against time step")
     axes.legend(fontsize=8)
     figure.tight_layout()
-    path = output_dir / "D1_impacts_error_vs_time_step.png"
+    path = output_dir / "D-impacts_error_vs_time_step.png"
     figure.savefig(path, dpi=120)
     plt.close(figure)
     return path

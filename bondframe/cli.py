@@ -10,6 +10,7 @@ from pathlib import Path
 
 from .verify import STATIC_FAMILIES
 from .verify import report as report_writer
+from .verify.plotting import plot_error_against_time
 
 
 def available_families(include_dynamic=True):
@@ -46,8 +47,11 @@ def run_families(names, output_dir, quick=False, log=print):
                                    time.perf_counter() - start, tolerance=0.0))
         if family.rows and not family.figures:
             path = Path(output_dir) / f"{name}_error_vs_time.png"
+            series = {}
+            for row in family.rows:
+                series.setdefault(row.quantity, []).append(row)
             try:
-                report_writer.error_against_time_plot(family.rows, path, f"{name}: error against run time")
+                plot_error_against_time(series, path, f"{name}: error against run time")
                 family.figures.append(path)
             except Exception as error:  # plotting is presentation only
                 family.remarks.append(f"error-vs-time plot not written: {error}")

@@ -77,30 +77,3 @@ def write(reports, output_dir, json_path=None):
                "families": [r.as_dict() for r in reports]}
     json_path.write_text(json.dumps(payload, indent=1, default=float))
     return md_path, json_path
-
-
-def error_against_time_plot(rows, path, title):
-    """log |relative error| against wall time, one line per (case prefix, quantity) (SPEC 2.2)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    groups = {}
-    for row in rows:
-        groups.setdefault(row.quantity, []).append(row)
-    fig, ax = plt.subplots(figsize=(6, 4))
-    floor = 1e-17
-    for quantity, items in groups.items():
-        items = sorted(items, key=lambda r: r.seconds)
-        ax.loglog([max(r.seconds, 1e-6) for r in items], [max(abs(r.relative_error), floor) for r in items],
-                  "o-", label=quantity)
-    ax.set_xlabel("wall time [s]")
-    ax.set_ylabel("|relative error|")
-    ax.set_title(title)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path

@@ -13,15 +13,23 @@ from .verify import report as report_writer
 from .verify.plotting import plot_error_against_time
 
 
+def _optional_module(name):
+    """Import ``name`` if it is installed; errors inside an installed module are not hidden."""
+    try:
+        return importlib.import_module(name)
+    except ModuleNotFoundError as error:
+        if error.name and name.startswith(error.name):
+            return None
+        raise
+
+
 def available_families(include_dynamic=True):
     """{name: module path}; the dynamic families come from ``dynamics.verify`` (lazy import)."""
     families = dict(STATIC_FAMILIES)
     if include_dynamic:
-        try:
-            dynamic = importlib.import_module("dynamics.verify")
+        dynamic = _optional_module("dynamics.verify")
+        if dynamic is not None:
             families.update(getattr(dynamic, "DYNAMIC_FAMILIES", {}))
-        except ImportError:
-            pass
     return families
 
 
@@ -89,11 +97,9 @@ def main(argv=None):
     verify.add_argument("--json", help="also write the JSON report to this path")
     verify.add_argument("--static-only", action="store_true", help="skip the dynamic branch's families")
     verify.set_defaults(handler=verify_command)
-    try:
-        dynamics_cli = importlib.import_module("dynamics.cli")  # lazy: the one allowed reverse import
+    dynamics_cli = _optional_module("dynamics.cli")  # lazy: the one allowed reverse import
+    if dynamics_cli is not None:
         dynamics_cli.add_commands(commands)
-    except ImportError:
-        pass
     args = parser.parse_args(argv)
     return args.handler(args)
 

@@ -146,7 +146,7 @@ def utilisation(state: State) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------- kernels
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
 def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces, terms,
                  midpoint, breakable, strengths, radii, time, break_time, break_mode, end_loads):
     """One bond, steps 1–5 of SPEC 3.3; returns 1 if it broke in this step."""
@@ -282,8 +282,8 @@ def _serial_and_parallel(function):
     serial = types.FunctionType(function.__code__, function.__globals__, function.__name__ + "_serial",
                                 function.__defaults__, function.__closure__)
     serial.__qualname__ = function.__qualname__ + "_serial"
-    return (njit(cache=True, error_model="numpy")(serial),
-            njit(cache=True, parallel=True, error_model="numpy")(function))
+    return (njit(cache=True, error_model="numpy", fastmath={"contract", "arcp"})(serial),
+            njit(cache=True, parallel=True, error_model="numpy", fastmath={"contract", "arcp"})(function))
 
 
 def _update_bonds(positions, velocities, angular_velocities, dt, bonds, intact, frames, forces, terms,

@@ -6,4 +6,5 @@ DYNAMIC_FAMILIES = {
     "D-relaxation": "dynamics.verify.relaxation",
     "D-conservation": "dynamics.verify.conservation",
     "D-breakage": "dynamics.verify.breakage",
+    "D-impacts": "dynamics.verify.impacts",
 }

@@ -3,6 +3,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from dynamics.contacts import ContactParameters, HertzMindlinContacts, damping_ratio
 from dynamics.engine import Engine
@@ -288,3 +290,27 @@ def test_coincident_particles_raise_naming_the_pair():
     state = pair_state(R_A + R_B)                  # centres at the same point
     with pytest.raises(ValueError, match="particles 0 and 1 sit at the same point"):
         one_step_forces(HertzMindlinContacts(ContactParameters()), state)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.integers(-300, 300), min_size=12, max_size=12), st.floats(1e-7, 5e-5),
+       st.one_of(st.just(0.0), st.floats(1e-3, 1.0)),
+       st.floats(0.05, 1.0))
+def test_tangential_force_stays_in_the_contact_plane_and_under_the_coulomb_cap(values, overlap, friction,
+                                                                               restitution):
+    """Any velocities, spins and a stored δ_t: F_t ⟂ n and |F_t| ≤ μ |F_n|; forces and moments balance."""
+    velocity_b, spin_a, spin_b, history = np.reshape(values, (4, 3)) / 100.0     # m/s, 100 rad/s, μm
+    state = pair_state(overlap, velocity_b=velocity_b, spin_a=100 * spin_a, spin_b=100 * spin_b,
+                       separation_axis=(1.0, 0.3, -0.2))
+    contacts = HertzMindlinContacts(ContactParameters(restitution, friction))
+    contacts.set_history({"pairs": [[0, 1]], "tangential_displacement": [1e-6 * history]})
+    forces, moments = one_step_forces(contacts, state, dt=1e-7)
+    snapshot = contacts.snapshot()
+    normal = state.positions[1] / np.linalg.norm(state.positions[1])
+    tangential = snapshot.tangential_forces[0]
+    assert np.linalg.norm(tangential) <= friction * abs(snapshot.normal_forces[0]) * (1 + 1e-12) + 1e-300
+    assert abs(tangential @ normal) <= 1e-9 * np.linalg.norm(tangential) + 1e-300
+    np.testing.assert_allclose(forces[0], -forces[1], rtol=1e-14, atol=1e-300)
+    torque_about_a = np.cross(state.positions[1], forces[1]) + moments.sum(axis=0)   # A sits at the origin
+    scale = np.linalg.norm(state.positions[1]) * np.linalg.norm(forces[1]) + np.abs(moments).sum()
+    np.testing.assert_allclose(torque_about_a, 0, atol=1e-12 * scale + 1e-300)

@@ -104,7 +104,7 @@ def _per_type(value, n_types, what):
     if array.ndim == 0:
         return np.full(n_types, float(array))
     if array.ndim != 1 or len(array) < n_types:
-        raise ValueError(f"wall {what} must be a scalar or one value per particle type ({n_types}); "
+        raise ValueError(f"{what} must be a scalar or one value per particle type ({n_types}); "
                          f"got shape {array.shape}")
     return array
 
@@ -185,12 +185,12 @@ class _Wall:
     def _prepare(self, state):
         n = len(state.radii)
         n_types = int(np.max(state.type_id)) + 1 if n else 1
-        friction = _per_type(self.sliding_friction, n_types, "sliding_friction")
-        rolling = _per_type(self.rolling_friction, n_types, "rolling_friction")
+        friction = _per_type(self.sliding_friction, n_types, f"wall {self.name!r}: sliding_friction")
+        rolling = _per_type(self.rolling_friction, n_types, f"wall {self.name!r}: rolling_friction")
         for what, values in (("sliding_friction", friction), ("rolling_friction", rolling)):
             if np.any(~np.isfinite(values)) or np.any(values < 0):
                 raise ValueError(f"wall {self.name!r}: {what} must be finite and ≥ 0; got {values.tolist()}")
-        self._tables = (damping_ratio(_per_type(self.restitution, n_types, "restitution")), friction, rolling)
+        self._tables = (damping_ratio(_per_type(self.restitution, n_types, f"wall {self.name!r}: restitution")), friction, rolling)
         if self._tangential_displacement is None or len(self._tangential_displacement) != n:
             self._tangential_displacement = np.zeros((n, 3))
         if self._pending is not None:

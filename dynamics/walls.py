@@ -190,7 +190,8 @@ class _Wall:
         for what, values in (("sliding_friction", friction), ("rolling_friction", rolling)):
             if np.any(~np.isfinite(values)) or np.any(values < 0):
                 raise ValueError(f"wall {self.name!r}: {what} must be finite and ≥ 0; got {values.tolist()}")
-        self._tables = (damping_ratio(_per_type(self.restitution, n_types, f"wall {self.name!r}: restitution")), friction, rolling)
+        restitution = _per_type(self.restitution, n_types, f"wall {self.name!r}: restitution")
+        self._tables = (damping_ratio(restitution), friction, rolling)
         if self._tangential_displacement is None or len(self._tangential_displacement) != n:
             self._tangential_displacement = np.zeros((n, 3))
         if self._pending is not None:

@@ -6,38 +6,69 @@ global matrix with d × d node blocks, Σ_e T_eᵀ K_e T_e.
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
 import scipy.sparse as sp
+
+
+def node_block_pattern(bonds, n_nodes):
+    """Block sparsity of the global matrix: ``(indptr, block_columns, positions)``.
+
+    Every node gets its diagonal block (zero for a node without bonds), every bond
+    its two off-diagonal blocks. ``positions`` (m, 2, 2) is the index, in the block
+    data array, of block (row end, column end) of each bond.
+    """
+    bonds = np.asarray(bonds, np.int64)
+    nodes = np.arange(n_nodes, dtype=np.int64)
+    rows = np.concatenate([nodes, bonds[:, 0], bonds[:, 1]])
+    cols = np.concatenate([nodes, bonds[:, 1], bonds[:, 0]])
+    unique_key, inverse = np.unique(rows * n_nodes + cols, return_inverse=True)
+    block_rows = unique_key // n_nodes
+    indptr = np.zeros(n_nodes + 1, np.int64)
+    np.cumsum(np.bincount(block_rows, minlength=n_nodes), out=indptr[1:])
+    m = bonds.shape[0]
+    positions = np.empty((m, 2, 2), np.int64)
+    positions[:, 0, 0] = inverse[bonds[:, 0]]
+    positions[:, 1, 1] = inverse[bonds[:, 1]]
+    positions[:, 0, 1] = inverse[n_nodes: n_nodes + m]
+    positions[:, 1, 0] = inverse[n_nodes + m:]
+    return indptr, unique_key % n_nodes, positions
+
+
+@numba.njit(cache=True)
+def _scatter_blocks(element_matrices, positions, out):
+    """out[positions[e, a, b]] += block (a, b) of element e (serial: blocks may coincide)."""
+    d = out.shape[1]
+    for e in range(element_matrices.shape[0]):
+        for a in range(2):
+            for b in range(2):
+                target = out[positions[e, a, b]]
+                for i in range(d):
+                    for j in range(d):
+                        target[i, j] += element_matrices[e, a * d + i, b * d + j]
 
 
 def assemble_node_blocks(element_matrices, bonds, n_nodes):
     """Scatter element matrices into a symmetric BSR matrix of (n d) × (n d).
 
-    Vectorised over all elements: the four d × d blocks of every element are
-    sorted by (row node, column node) and equal positions are summed with
-    ``np.add.reduceat``; no Python loop runs over elements.
+    The block pattern comes from the connectivity alone (one sort of 2m + n keys);
+    the values are summed into it by a compiled loop, so no copy of the (4m, d, d)
+    element blocks is made.
     """
-    element_matrices = np.asarray(element_matrices, float)
-    bonds = np.asarray(bonds, np.int64)
-    m = bonds.shape[0]
-    d = element_matrices.shape[1] // 2
-    if m == 0:
-        return sp.bsr_matrix((n_nodes * d, n_nodes * d), blocksize=(d, d))
-    blocks = element_matrices.reshape(m, 2, d, 2, d).transpose(0, 1, 3, 2, 4)  # (m, 2, 2, d, d)
-    a, b = bonds[:, 0], bonds[:, 1]
-    rows = np.concatenate([a, a, b, b])
-    cols = np.concatenate([a, b, a, b])
-    data = np.concatenate([blocks[:, 0, 0], blocks[:, 0, 1], blocks[:, 1, 0], blocks[:, 1, 1]])
-    key = rows * n_nodes + cols
-    order = np.argsort(key, kind="stable")
-    key = key[order]
-    starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
-    summed = np.add.reduceat(data[order], starts, axis=0)
-    unique_key = key[starts]
-    block_rows = unique_key // n_nodes
-    block_cols = unique_key % n_nodes
-    indptr = np.concatenate([[0], np.cumsum(np.bincount(block_rows, minlength=n_nodes))])
-    return sp.bsr_matrix((summed, block_cols, indptr), shape=(n_nodes * d, n_nodes * d))
+    element_matrices = np.ascontiguousarray(element_matrices, dtype=float)
+    bonds = np.asarray(bonds, np.int64).reshape(-1, 2)
+    d = element_matrices.shape[1] // 2 if element_matrices.ndim == 3 else 1
+    if element_matrices.shape[0] != bonds.shape[0] or element_matrices.shape[1:] != (2 * d, 2 * d):
+        raise ValueError(f"element matrices of shape {element_matrices.shape} do not match "
+                         f"{bonds.shape[0]} bonds with square (2d, 2d) matrices")
+    outside = np.flatnonzero(((bonds < 0) | (bonds >= n_nodes)).any(axis=1))
+    if outside.size:
+        raise ValueError(f"element {outside[0]} joins nodes {bonds[outside[0]].tolist()}, "
+                         f"outside 0…{n_nodes - 1}")
+    indptr, block_columns, positions = node_block_pattern(bonds, n_nodes)
+    data = np.zeros((block_columns.size, d, d))
+    _scatter_blocks(element_matrices, positions, data)
+    return sp.bsr_matrix((data, block_columns, indptr), shape=(n_nodes * d, n_nodes * d))
 
 
 def element_dof_indices(bonds, dofs_per_node):

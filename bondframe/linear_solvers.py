@@ -11,12 +11,22 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from threadpoolctl import threadpool_limits
 
 #: Above this many equations ``solver="auto"`` switches from the direct to the iterative solver.
-DIRECT_SOLVER_LIMIT = 60_000
+#: Measured (benchmarks/static_scale.py, 3D cubic lattice, 2 cores): SuperLU and AMG-PCG cost
+#: the same near 5,000 equations; at 9,500 SuperLU takes 0.3–1.2 s against 0.13 s, at 19,000
+#: 4–5 s against 0.2 s. Below 10,000, where the direct solve stays under about a second even
+#: in 3D, it is kept for its robustness on ill-conditioned (slender, 1D/2D) scenes.
+DIRECT_SOLVER_LIMIT = 10_000
+
+#: BLAS threads inside setup and solve: sparse kernels are single-threaded, and on a
+#: small shared machine extra BLAS threads for the vector operations only contend.
+BLAS_THREADS = 1
 
 
 class SingularStiffnessError(RuntimeError):
@@ -98,24 +108,40 @@ class DirectSolver:
 class IterativeSolver:
     """Preconditioned conjugate gradients with smoothed-aggregation AMG (pyamg).
 
-    The near-null space handed to the AMG setup is the set of rigid-body modes
-    of the free DOFs, so aggregation keeps beams' bending modes coarse.
+    The free-DOF matrix is embedded back into the node-block (BSR) structure, with
+    the identity on the constrained DOFs, so that pyamg aggregates whole nodes; the
+    near-null space handed to the AMG setup is the set of rigid-body modes, so
+    aggregation keeps beams' bending modes coarse. Settings chosen by measurement
+    (``benchmarks/static_scale.py``): Gauss–Seidel forward pre- and backward
+    post-smoothing, Jacobi-smoothed prolongation, sparse-LU coarsest level, BLAS
+    limited to one thread (the work is sparse; threads only contend).
     """
 
     name = "iterative (PCG + smoothed-aggregation AMG)"
 
-    def __init__(self, scaled_matrix, near_null_space=None, rtol=1e-10, max_iterations=5000):
+    def __init__(self, scaled_matrix, near_null_space=None, rtol=1e-10, max_iterations=2000,
+                 free=None, n_dofs=None, dofs_per_node=1):
+        """``free`` (DOF numbers of the rows, of ``n_dofs`` in all, ``dofs_per_node`` per node)
+        lets the AMG see node blocks; without it the matrix is taken as it is."""
         import pyamg
 
         start = time.perf_counter()
-        self.matrix = sp.csr_matrix(scaled_matrix)
+        matrix = sp.csr_matrix(scaled_matrix)
+        n = matrix.shape[0]
+        self.free = np.arange(n) if free is None else np.asarray(free, np.int64)
+        self.size = n if free is None else int(n_dofs)
+        self.matrix = matrix if free is None else embed_in_node_blocks(matrix, self.free, self.size, dofs_per_node)
         self.rtol = rtol
         self.max_iterations = max_iterations
-        B = near_null_space if near_null_space is not None else np.ones((self.matrix.shape[0], 1))
-        self.hierarchy = pyamg.smoothed_aggregation_solver(
-            self.matrix, B=B, symmetry="symmetric", strength=("symmetric", {"theta": 0.0}),
-            smooth=("jacobi", {"omega": 4.0 / 3.0}), max_coarse=2000,
-        )
+        B = np.zeros((self.size, 1 if near_null_space is None else near_null_space.shape[1]))
+        B[self.free] = 1.0 if near_null_space is None else near_null_space
+        with threadpool_limits(limits=BLAS_THREADS):
+            self.hierarchy = pyamg.smoothed_aggregation_solver(
+                self.matrix, B=B, symmetry="symmetric", improve_candidates=None,
+                presmoother=("gauss_seidel", {"sweep": "forward"}),
+                postsmoother=("gauss_seidel", {"sweep": "backward"}),
+                max_coarse=300, coarse_solver="splu",  # max_coarse counts node blocks
+            )
         self.preconditioner = self.hierarchy.aspreconditioner(cycle="V")
         self.seconds = {"setup": time.perf_counter() - start}
         self.iterations = 0
@@ -126,8 +152,11 @@ class IterativeSolver:
         rhs = np.asarray(rhs, float)
         columns = rhs.reshape(rhs.shape[0], -1)
         out = np.empty_like(columns)
-        for j in range(columns.shape[1]):
-            out[:, j] = self._cg(columns[:, j])
+        with threadpool_limits(limits=BLAS_THREADS):
+            for j in range(columns.shape[1]):
+                full = np.zeros(self.size)
+                full[self.free] = columns[:, j]
+                out[:, j] = self._cg(full)[self.free]
         self.seconds["solve"] = self.seconds.get("solve", 0.0) + time.perf_counter() - start
         return out.reshape(rhs.shape)
 
@@ -146,6 +175,10 @@ class IterativeSolver:
         for k in range(1, self.max_iterations + 1):
             Ap = A @ p
             alpha = rz / (p @ Ap)
+            if not alpha > 0:
+                raise SingularStiffnessError(
+                    f"PCG met a direction of zero or negative stiffness (pᵀSp = {p @ Ap:.3e}) at "
+                    f"iteration {k}: the matrix is singular or not positive definite")
             x += alpha * p
             r -= alpha * Ap
             alphas.append(alpha)
@@ -160,7 +193,7 @@ class IterativeSolver:
         else:
             raise RuntimeError(
                 f"PCG did not reach rtol {self.rtol:g} in {self.max_iterations} iterations "
-                f"(relative residual {np.linalg.norm(r) / b_norm:.2e})"
+                f"(relative residual {np.linalg.norm(r) / b_norm:.2e}); try solver='direct'"
             )
         self.iterations = max(self.iterations, k)
         self.extreme_ritz_values = _lanczos_extremes(alphas, betas)
@@ -170,6 +203,92 @@ class IterativeSolver:
         """κ(M⁻¹S) from the Lanczos tridiagonal of the last PCG run (a lower bound of κ(S))."""
         low, high = self.extreme_ritz_values
         return float(high / low) if low > 0 else float("nan")
+
+
+def scale_symmetrically(matrix, scale):
+    """D^{-1/2} K D^{-1/2} as CSR, one pass over the entries: S_ij = s_i K_ij s_j."""
+    csr = sp.csr_matrix(matrix)
+    data = np.empty_like(csr.data, dtype=float)
+    _scale_entries(csr.indptr, csr.indices, csr.data.astype(float, copy=False), np.asarray(scale, float), data)
+    return sp.csr_matrix((data, csr.indices, csr.indptr), shape=csr.shape)
+
+
+@numba.njit(cache=True)
+def _scale_entries(indptr, indices, data, scale, out):
+    for i in range(indptr.size - 1):
+        for p in range(indptr[i], indptr[i + 1]):
+            out[p] = scale[i] * data[p] * scale[indices[p]]
+
+
+def embed_in_node_blocks(matrix, free, size, dofs_per_node):
+    """The free-DOF matrix put back at full size as BSR with d × d node blocks.
+
+    Row and column i of ``matrix`` go to DOF ``free[i]``; every constrained DOF
+    gets a unit diagonal and nothing else, so the system stays equivalent and
+    every node keeps a whole block (what block aggregation needs).
+    """
+    d = int(dofs_per_node)
+    if size % d:
+        raise ValueError(f"{size} DOFs is not a whole number of {d}-DOF nodes")
+    n_nodes = size // d
+    csr = sp.csr_matrix(matrix)
+    csr.sort_indices()
+    reduced_of = np.full(size, -1, np.int64)
+    reduced_of[free] = np.arange(free.size)
+    indptr, columns = _block_pattern(csr.indptr, csr.indices, free, reduced_of, d, n_nodes)
+    data = np.zeros((columns.size, d, d))
+    _block_values(csr.indptr, csr.indices, csr.data.astype(float, copy=False), free, reduced_of, d,
+                  indptr, columns, data)
+    return sp.bsr_matrix((data, columns, indptr), shape=(size, size))
+
+
+@numba.njit(cache=True)
+def _block_pattern(indptr, indices, free, reduced_of, d, n_nodes):
+    last = np.full(n_nodes, -1, np.int64)
+    counts = np.zeros(n_nodes, np.int64)
+    for sweep in range(2):
+        if sweep == 1:
+            block_indptr = np.zeros(n_nodes + 1, np.int64)
+            block_indptr[1:] = np.cumsum(counts)
+            columns = np.empty(block_indptr[-1], np.int64)
+            last[:] = -1
+        for node in range(n_nodes):
+            last[node] = node
+            if sweep == 1:
+                columns[block_indptr[node]] = node
+            k = 1
+            for a in range(d):
+                i = reduced_of[node * d + a]
+                if i < 0:
+                    continue
+                for p in range(indptr[i], indptr[i + 1]):
+                    other = free[indices[p]] // d
+                    if last[other] != node:
+                        last[other] = node
+                        if sweep == 1:
+                            columns[block_indptr[node] + k] = other
+                        k += 1
+            if sweep == 0:
+                counts[node] = k
+            else:
+                columns[block_indptr[node]: block_indptr[node + 1]].sort()
+    return block_indptr, columns
+
+
+@numba.njit(cache=True)
+def _block_values(indptr, indices, data, free, reduced_of, d, block_indptr, columns, out):
+    slot = np.full(block_indptr.size - 1, -1, np.int64)
+    for node in range(block_indptr.size - 1):
+        for k in range(block_indptr[node], block_indptr[node + 1]):
+            slot[columns[k]] = k
+        for a in range(d):
+            i = reduced_of[node * d + a]
+            if i < 0:
+                out[slot[node], a, a] = 1.0
+                continue
+            for p in range(indptr[i], indptr[i + 1]):
+                column = free[indices[p]]
+                out[slot[column // d], a, column % d] = data[p]
 
 
 def _lanczos_extremes(alphas, betas):

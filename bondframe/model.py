@@ -16,7 +16,8 @@ from scipy.sparse.csgraph import connected_components
 from . import element as el
 from .assembly import assemble_node_blocks
 from .dofs import DOF_NAMES, GRID_DOFS, MODE_NAMES, PLANAR_DOFS, PLANE_NAMES, describe, parse_dofs, rigid_body_modes
-from .linear_solvers import DIRECT_SOLVER_LIMIT, DirectSolver, IterativeSolver, SingularStiffnessError, jacobi_scaling
+from .linear_solvers import (DIRECT_SOLVER_LIMIT, DirectSolver, IterativeSolver, SingularStiffnessError, jacobi_scaling,
+                             scale_symmetrically)
 from .section import circular_section, resolve_shear_factor
 from .section import shear_modulus as isotropic_shear_modulus
 
@@ -307,7 +308,7 @@ class Frame:
             scale = jacobi_scaling(K_ff)
         except SingularStiffnessError as error:
             raise MechanismError(self._name_equations(error, free, active, "have no stiffness")) from None
-        S = sp.diags(scale) @ K_ff @ sp.diags(scale)
+        S = scale_symmetrically(K_ff, scale)
         method = solver
         if method == "auto":
             method = "direct" if free.size <= DIRECT_SOLVER_LIMIT else "iterative"
@@ -316,7 +317,8 @@ class Frame:
                 linear = DirectSolver(S)
             else:
                 near_null = rigid_body_modes(self.nodes, active)[free] / scale[:, None]
-                linear = IterativeSolver(S, near_null_space=near_null, rtol=min(rtol, 1e-10) * 1e-2)
+                linear = IterativeSolver(S, near_null_space=near_null, rtol=min(rtol, 1e-9) * 1e-1,
+                                         free=free, n_dofs=n * k, dofs_per_node=k)
         except SingularStiffnessError as error:
             raise MechanismError(self._name_equations(error, free, active, "are not restrained")) from None
         seconds["factorisation"] = time.perf_counter() - start

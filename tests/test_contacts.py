@@ -8,6 +8,7 @@ from hypothesis import strategies as st
 
 from dynamics.contacts import ContactParameters, HertzMindlinContacts, damping_ratio
 from dynamics.engine import Engine
+from dynamics.integrate import angular_momentum
 from dynamics.state import State
 from dynamics.verify.impacts import advance, hertz_contact_time, hertz_peak_force
 
@@ -179,15 +180,11 @@ def test_restitution_is_recovered(restitution):
 
 
 def test_oblique_impact_conserves_angular_momentum():
-    state, contacts, _, _ = two_sphere_impact(0.6, 200, friction=0.3, tangential=0.4, spin=-200.0)
-    # compare L = Σ (x × m v + I ω) before and after (the pair rolls and slides)
-    before = State.from_particles([[0, 0, 0], [R_A + R_B + 1e-9, 0, 0]], [R_A, R_B], RHO, [E_A, E_B], [NU_A, NU_B],
-                                  velocities=[[0.5, 0, 0], [-0.5, 0.4, 0]], angular_velocities=[[0, 0, -200.0], [0, 0, 0]])
-
-    def angular_momentum(s):
-        return (np.cross(s.positions, s.masses[:, None] * s.velocities).sum(axis=0)
-                + (s.rotary_inertias[:, None] * s.angular_velocities).sum(axis=0))
-
+    """L = Σ (x × m v + I ω) is the same before and after a rolling, sliding, damped impact."""
+    state, _, _, _ = two_sphere_impact(0.6, 200, friction=0.3, tangential=0.4, spin=-200.0)
+    before = State.from_particles([[0, 0, 0], [R_A + R_B + 1e-9, 0, 0]], [R_A, R_B], RHO, [E_A, E_B],
+                                  [NU_A, NU_B], velocities=[[0.5, 0, 0], [-0.5, 0.4, 0]],
+                                  angular_velocities=[[0, 0, -200.0], [0, 0, 0]])
     reference = angular_momentum(before)
     np.testing.assert_allclose(angular_momentum(state), reference, rtol=1e-9, atol=1e-12 * abs(reference[2]))
     assert abs(state.angular_velocities[0, 2] + 200.0) > 1.0      # friction really acted

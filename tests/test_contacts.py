@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 from dynamics.contacts import ContactParameters, HertzMindlinContacts, damping_ratio
 from dynamics.engine import Engine
-from dynamics.integrate import angular_momentum
+from dynamics.integrate import angular_momentum, kinetic_energy
 from dynamics.state import State
 from dynamics.verify.impacts import advance, hertz_contact_time, hertz_peak_force
 
@@ -154,7 +154,7 @@ def test_elastic_impact_conserves_energy_and_matches_hertz_peak_force():
     for steps in (200, 800):
         state, contacts, peak, theory_peak = two_sphere_impact(1.0, steps)
         assert contacts.active_contacts == 0
-        kinetic = 0.5 * state.masses @ np.sum(state.velocities**2, axis=1)
+        kinetic = kinetic_energy(state)
         initial = 0.5 * state.masses.sum() * 0.25
         errors.append(abs(kinetic / initial - 1))
         peak_errors.append(abs(peak / theory_peak - 1))

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from dynamics.engine import Engine
+from dynamics.integrate import kinetic_energy
 from dynamics.state import State
 from dynamics.verify.impacts import hertz_contact_time, sliding_impulse_theory
 from dynamics.walls import CylinderWall, PlaneWall
@@ -223,7 +224,7 @@ def granular_gas(skin, steps=1500, dt=2e-8):
     energies = []
     for _ in range(steps):
         engine.step()
-        kinetic = 0.5 * state.masses @ np.sum(state.velocities**2, axis=1)
+        kinetic = kinetic_energy(state)
         energies.append(kinetic + contacts.elastic_energy(state) + sum(w.elastic_energy(state) for w in walls))
     return state, contacts, walls, np.array(energies)
 

@@ -101,17 +101,20 @@ def fabric_tensor(directions):
 
 def rose_histogram(directions, plane="XY", bins=36):
     """Rose diagram of the bond orientations projected on a plane: bin edges on [0, 2π) [rad]
-    and counts. Bonds are undirected, so each one counts at φ and φ + π
-    (φ = atan2(n_2, n_1) of its projection); the histogram is point-symmetric."""
+    and weights. Each bond adds its projected length √(n_a² + n_b²) at φ = atan2(n_b, n_a)
+    and at φ + π (bonds are undirected), so bonds normal to the plane do not count and an
+    isotropic fabric gives a circle."""
     names = {name: (a, b) for name, a, b in ROSE_PLANES}
     if plane not in names:
         raise ValueError(f"plane = {plane!r} must be one of {sorted(names)}")
     a, b = names[plane]
     directions = np.asarray(directions, float).reshape(-1, 3)
     angle = np.mod(np.arctan2(directions[:, b], directions[:, a]), np.pi)
+    length = np.hypot(directions[:, a], directions[:, b])
     edges = np.linspace(0.0, 2.0 * np.pi, bins + 1)
-    counts, _ = np.histogram(np.concatenate([angle, angle + np.pi]), bins=edges)
-    return edges, counts
+    weights, _ = np.histogram(np.concatenate([angle, angle + np.pi]), bins=edges,
+                              weights=np.concatenate([length, length]))
+    return edges, weights
 
 
 def bond_statistics(positions, bonds):

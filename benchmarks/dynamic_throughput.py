@@ -121,7 +121,8 @@ def main():
             "bond_updates_per_s_fastest_repeat": state.n_bonds * args.steps / fastest,
             "bond_updates_per_s_in_bond_kernel": state.n_bonds * args.steps / split["bonds"],
             "particle_steps_per_s": state.n_particles * args.steps / total,
-            "active_contacts": contacts.active_contacts, "intact_bonds": int(state.bond_intact.sum()),
+            "active_contacts": contacts.active_contacts,
+            "platen_contacts": sum(wall.contacts for wall in engine.components[2:]), "intact_bonds": int(state.bond_intact.sum()),
             "broken_bonds": len(bonds.break_events), "seconds_by_component": split,
             "components": [c.name for c in engine.components]})
     runs = {run["threads"]: run for run in out["runs"]}

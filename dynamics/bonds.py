@@ -255,22 +255,20 @@ def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames
             break_time[b] = time
             broke = 1
     if broke:
-        for k in range(12):
+        for k in range(9):
             end_loads[b, k] = 0.0
         return 1
-    # loads on the particles: −Tᵀ F with the updated frame
+    # loads on the particles, −Tᵀ F with the updated frame: force and moment on α, moment on β
+    # (the force on β is minus the force on α)
     end_loads[b, 0] = -(f0 * xnx + f1 * ynx + f2 * znx)
     end_loads[b, 1] = -(f0 * xny + f1 * yny + f2 * zny)
     end_loads[b, 2] = -(f0 * xnz + f1 * ynz + f2 * znz)
     end_loads[b, 3] = -(f3 * xnx + f4 * ynx + f5 * znx)
     end_loads[b, 4] = -(f3 * xny + f4 * yny + f5 * zny)
     end_loads[b, 5] = -(f3 * xnz + f4 * ynz + f5 * znz)
-    end_loads[b, 6] = -end_loads[b, 0]
-    end_loads[b, 7] = -end_loads[b, 1]
-    end_loads[b, 8] = -end_loads[b, 2]
-    end_loads[b, 9] = -(f9 * xnx + f10 * ynx + f11 * znx)
-    end_loads[b, 10] = -(f9 * xny + f10 * yny + f11 * zny)
-    end_loads[b, 11] = -(f9 * xnz + f10 * ynz + f11 * znz)
+    end_loads[b, 6] = -(f9 * xnx + f10 * ynx + f11 * znx)
+    end_loads[b, 7] = -(f9 * xny + f10 * yny + f11 * zny)
+    end_loads[b, 8] = -(f9 * xnz + f10 * ynz + f11 * znz)
     return 0
 
 
@@ -306,10 +304,14 @@ def _scatter_end_loads(offsets, bond_ids, ends, intact, end_loads, forces, momen
         for e in range(offsets[p], offsets[p + 1]):
             b = bond_ids[e]
             if intact[b]:
-                k = 6 * ends[e]
-                for a in range(3):
-                    forces[p, a] += end_loads[b, k + a]
-                    moments[p, a] += end_loads[b, k + 3 + a]
+                if ends[e] == 0:
+                    for a in range(3):
+                        forces[p, a] += end_loads[b, a]
+                        moments[p, a] += end_loads[b, 3 + a]
+                else:
+                    for a in range(3):
+                        forces[p, a] -= end_loads[b, a]
+                        moments[p, a] += end_loads[b, 6 + a]
 
 
 _update_bonds_serial, _update_bonds_parallel = _serial_and_parallel(_update_bonds)
@@ -334,7 +336,7 @@ class BondForces:
         self.midpoint = increment_frame == "midpoint"
         self.parallel = state.n_bonds >= PARALLEL_THRESHOLD if parallel is None else bool(parallel)
         self.offsets, self.bond_ids, self.ends = particle_bond_incidence(state.bonds, state.n_particles)
-        self.end_loads = np.zeros((state.n_bonds, 12))
+        self.end_loads = np.zeros((state.n_bonds, 9))
         self.break_events = []
 
     def add_forces(self, state: State, dt, forces, moments):

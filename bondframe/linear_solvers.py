@@ -174,11 +174,12 @@ class IterativeSolver:
         alphas, betas = [], []
         for k in range(1, self.max_iterations + 1):
             Ap = A @ p
-            alpha = rz / (p @ Ap)
-            if not alpha > 0:
+            curvature = p @ Ap
+            if not (curvature > 0 and rz > 0):
                 raise SingularStiffnessError(
-                    f"PCG met a direction of zero or negative stiffness (pᵀSp = {p @ Ap:.3e}) at "
-                    f"iteration {k}: the matrix is singular or not positive definite")
+                    f"PCG met a direction of zero or negative stiffness (pᵀSp = {curvature:.3e}, "
+                    f"rᵀM⁻¹r = {rz:.3e}) at iteration {k}: the matrix is singular or not positive definite")
+            alpha = rz / curvature
             x += alpha * p
             r -= alpha * Ap
             alphas.append(alpha)

@@ -1,0 +1,118 @@
+"""Linear solvers and assembly of the static branch: checked against independent computations."""
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from scipy.spatial import cKDTree
+
+from bondframe.assembly import assemble_node_blocks
+from bondframe.linear_solvers import (DirectSolver, IterativeSolver, SingularStiffnessError, embed_in_node_blocks,
+                                      jacobi_scaling, scale_symmetrically)
+from bondframe.model import Frame
+
+SPACING = 5e-3
+
+
+def lattice_frame(per_edge=6, planar=False):
+    """Cubic (or square) lattice, beams between nearest neighbours, r = 2 mm, concrete-like."""
+    axes = [np.arange(per_edge)] * (2 if planar else 3)
+    points = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(axes))
+    nodes = np.zeros((points.shape[0], 3))
+    nodes[:, : points.shape[1]] = points * SPACING
+    bonds = np.array(sorted(cKDTree(nodes).query_pairs(1.01 * SPACING)))
+    return Frame(nodes, bonds, 2e-3, 35e9, 0.2)
+
+
+@pytest.mark.parametrize("support", ["all", "ux uy uz"])
+def test_direct_and_iterative_agree_on_a_lattice(support):
+    frame = lattice_frame(per_edge=8)  # 512 nodes: more than the AMG's coarsest level takes
+    height = frame.nodes[:, 2]
+    frame.fix(np.flatnonzero(height == 0), support)  # "ux uy uz": free rotations, partial node blocks
+    top = np.flatnonzero(height == height.max())
+    frame.load(top, force=(2.0, -1.0, -3.0), moment=(0.0, 0.01, 0.0))
+    direct = frame.solve(solver="direct")
+    iterative = frame.solve(solver="iterative", rtol=1e-10)
+    assert iterative.iterations > 1
+    for name in ("displacements", "rotations"):
+        a, b = getattr(direct, name), getattr(iterative, name)
+        assert np.abs(a - b).max() <= 1e-8 * np.abs(a).max()
+    assert direct.residual < 1e-12
+    assert iterative.residual < 1e-10
+    # equilibrium: the reactions balance the applied forces
+    applied = top.size * np.array([2.0, -1.0, -3.0])
+    np.testing.assert_allclose(iterative.reactions[:, :3].sum(axis=0), -applied, rtol=1e-8, atol=1e-9)
+
+
+def test_iterative_solver_on_a_planar_frame_uses_three_dof_blocks():
+    frame = lattice_frame(per_edge=20, planar=True)
+    frame.fix(np.flatnonzero(frame.nodes[:, 1] == 0), "all")
+    frame.load(np.flatnonzero(frame.nodes[:, 1] == frame.nodes[:, 1].max()), force=(1.0, -2.0, 0.0))
+    direct = frame.solve(solver="direct")
+    iterative = frame.solve(solver="iterative", rtol=1e-10)
+    assert direct.active_dofs == iterative.active_dofs and "3 DOFs" in direct.active_dofs
+    assert iterative.iterations > 1
+    assert np.abs(direct.displacements - iterative.displacements).max() <= 1e-8 * np.abs(direct.displacements).max()
+
+
+def test_singular_matrices_raise():
+    with pytest.raises(SingularStiffnessError) as caught:
+        jacobi_scaling(sp.csr_matrix(np.diag([1.0, 0.0, 2.0, -1.0])))
+    assert caught.value.equations.tolist() == [1, 3]
+    with pytest.raises(SingularStiffnessError):
+        DirectSolver(sp.csr_matrix([[1.0, 1.0, 0.0], [1.0, 1.0, 0.0], [0.0, 0.0, 1.0]]))
+    indefinite = sp.csr_matrix([[1.0, 0.9, 0.0], [0.9, 0.2, 0.0], [0.0, 0.0, 1.0]])  # eigenvalue < 0
+    with pytest.raises(SingularStiffnessError, match="not positive definite"):
+        IterativeSolver(indefinite).solve(np.array([1.0, -1.0, 0.0]))
+
+
+def test_condition_estimate_against_numpy():
+    rng = np.random.default_rng(3)
+    q, _ = np.linalg.qr(rng.standard_normal((40, 40)))
+    dense = q @ np.diag(np.logspace(0, 6, 40)) @ q.T
+    dense = 0.5 * (dense + dense.T)
+    scale = 1.0 / np.sqrt(np.diag(dense))
+    scaled = scale[:, None] * dense * scale[None, :]
+    exact = np.linalg.cond(scaled, 1)
+    estimate = DirectSolver(sp.csr_matrix(scaled)).condition_estimate()
+    assert exact / 3 <= estimate <= exact * (1 + 1e-8)
+
+
+def naive_dense_assembly(element_matrices, bonds, n_nodes, d):
+    K = np.zeros((n_nodes * d, n_nodes * d))
+    for Ke, nodes in zip(element_matrices, bonds):
+        for a in range(2):
+            for b in range(2):
+                K[nodes[a] * d:(nodes[a] + 1) * d, nodes[b] * d:(nodes[b] + 1) * d] += Ke[a * d:(a + 1) * d, b * d:(b + 1) * d]
+    return K
+
+
+@pytest.mark.parametrize("d", [6, 3])
+def test_assembly_equals_a_naive_dense_loop(d):
+    rng = np.random.default_rng(7)
+    n_nodes, m = 9, 25
+    bonds = np.array([rng.choice(n_nodes - 1, 2, replace=False) for _ in range(m)])  # node 8 has no bond
+    bonds[1] = bonds[0]  # a repeated pair sums into the same blocks
+    element_matrices = rng.standard_normal((m, 2 * d, 2 * d))
+    assembled = assemble_node_blocks(element_matrices, bonds, n_nodes)
+    assert assembled.blocksize == (d, d)
+    np.testing.assert_allclose(assembled.toarray(), naive_dense_assembly(element_matrices, bonds, n_nodes, d),
+                               rtol=1e-14, atol=1e-13)
+
+
+def test_assembly_rejects_missing_nodes():
+    with pytest.raises(ValueError, match="element 1 joins nodes"):
+        assemble_node_blocks(np.zeros((2, 12, 12)), [[0, 1], [1, 5]], 3)
+
+
+def test_scaling_and_embedding_against_scipy():
+    rng = np.random.default_rng(11)
+    a = sp.random(18, 18, density=0.3, random_state=4) + 10 * sp.eye(18)
+    a = (a + a.T).tocsr()
+    scale = rng.uniform(0.5, 2.0, 18)
+    expected = sp.diags(scale) @ a @ sp.diags(scale)
+    np.testing.assert_allclose(scale_symmetrically(a, scale).toarray(), expected.toarray(), rtol=1e-15)
+    free = np.array([0, 1, 2, 4, 7, 8, 9, 10, 11, 13, 17])
+    reduced = a[free][:, free]
+    embedded = embed_in_node_blocks(reduced, free, 18, 3).toarray()
+    reference = np.eye(18)
+    reference[np.ix_(free, free)] = reduced.toarray()
+    np.testing.assert_array_equal(embedded, reference)

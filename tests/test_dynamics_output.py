@@ -79,3 +79,31 @@ def test_vtu_snapshot_holds_particles_and_bonds(tmp_path):
     intact = mesh.cell_data_dict["intact"]["line"]
     np.testing.assert_array_equal(intact, state.bond_intact.astype(float))
     assert mesh.cell_data_dict["break_mode"]["line"][:3].tolist() == [2.0, 2.0, 2.0]
+
+
+def test_resume_with_contacts_and_a_wall_is_bit_identical(tmp_path):
+    """The checkpoint carries the contact and wall histories (δ_t, wall record) too."""
+    from dynamics.contacts import ContactParameters, HertzMindlinContacts
+    from dynamics.integrate import Gravity
+    from dynamics.walls import PlaneWall
+
+    def scene(state=None):
+        if state is None:
+            state = bonded_cluster(3, seed=3)
+            state.velocities[:, 2] = -1.0
+        floor = float((bonded_cluster(3, seed=3).positions[:, 2] - 0.5e-3).min()) - 2e-5
+        wall = PlaneWall((0, 0, floor), (0, 0, 1), name="floor", youngs_modulus=200e9, poisson_ratio=0.3)
+        return state, [BondForces(state), HertzMindlinContacts(ContactParameters(0.5, 0.5, 0.0)), wall, Gravity()]
+
+    state, components = scene()
+    engine = Engine(state, components, None)
+    engine.run(3000)
+    assert components[2].record["contacts"].max() > 0          # the cluster did hit the floor
+    first, first_components = scene()
+    Engine(first, first_components, engine.time_step).run(1500, output=RunOutput(tmp_path, bonds=first_components[0]))
+    saved, histories, time_step = load_checkpoint(tmp_path / "checkpoint.npz")
+    saved, resumed_components = scene(saved)
+    Engine(saved, resumed_components, time_step, histories=histories).run(1500)
+    np.testing.assert_array_equal(saved.positions, state.positions)
+    np.testing.assert_array_equal(saved.velocities, state.velocities)
+    np.testing.assert_array_equal(resumed_components[2].record["force"], components[2].record["force"])

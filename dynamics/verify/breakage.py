@@ -27,7 +27,14 @@ SINGLE_BOND = {"length": 0.02, "radius": 0.005, "youngs_modulus": 70.2e9, "poiss
                "density": 2700.0, "strength": 50e6}
 
 
-def single_bond_breakage(mode, axis=(1.0, 0.0, 0.0), strength=SINGLE_BOND["strength"], steps_to_break=400.37):
+#: The strength is reached after N = 400.37 increments, so the bond breaks in step 401 with a
+#: stress ⌈N⌉ − N = 0.63 increments above its strength.
+STEPS_TO_BREAK = 400.37
+EXCESS = np.ceil(STEPS_TO_BREAK) - STEPS_TO_BREAK
+
+
+def single_bond_breakage(mode, axis=(1.0, 0.0, 0.0), strength=SINGLE_BOND["strength"],
+                         steps_to_break=STEPS_TO_BREAK):
     """Drive one bond to failure; returns (stress at break, strength, one-step increment,
     break time, predicted break time, mode name, seconds)."""
     p = SINGLE_BOND
@@ -74,9 +81,10 @@ def run(output_dir, quick=False) -> FamilyReport:
             stress, strength, increment, time, predicted, recorded, seconds, _ = single_bond_breakage(mode, axis)
             case = f"{mode}, bond along {axis}"
             report.rows.append(Row(case, "stress at break − strength, in steps' increments",
-                                   (stress - strength) / increment, 0.0, seconds, tolerance=1.0 + 1e-6,
+                                   (stress - strength) / increment, EXCESS, seconds, tolerance=1e-6,
+                                   reference_source="⌈N⌉ − N, N = strength / increment",
                                    remark=f"stress {stress:.6e} Pa, strength {strength:.6e} Pa, mode {recorded}"))
             report.rows.append(Row(case, "break time", time, predicted, seconds,
-                                   tolerance=1.0 / 400 + 1e-9, unit="s", reference_source="strength / stress rate"))
+                                   tolerance=1.0 / STEPS_TO_BREAK, unit="s", reference_source="strength / stress rate"))
             report.rows.append(Row(case, f"mode recorded is {mode}", float(recorded == mode), 1.0, 0.0, tolerance=0.0))
     return report

@@ -1,5 +1,8 @@
 """Packing by collective rearrangement (SPEC 4.1) and the specimen presets (SPEC 4.2, 4.5):
 brute-force overlap and containment checks, reproducibility, save/load and bad input."""
+import importlib.util
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy.integrate import quad
@@ -155,3 +158,15 @@ def test_presets_match_the_specification():
     assert specimens.brazilian_disc().container == Cylinder(0.05, 0.05, axis="y")
     assert specimens.cube().container == Box((0.1, 0.1, 0.1))
     assert specimens.thin_slice().container.lengths == (0.1, 2 * 3.02e-3, 0.2)
+
+
+def test_example_packs_bonds_and_draws_roses(tmp_path):
+    path = Path(__file__).parents[1] / "examples" / "packing_reference.py"
+    spec = importlib.util.spec_from_file_location("packing_reference_example", path)
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    summary = example.run("thin_slice", seed=3, out_dir=tmp_path, width=0.04, height=0.04)
+    packing, bonds = summary["packing"], summary["bonds"]
+    assert packing.container == Box((0.04, 2 * RADII.maximum, 0.04))
+    assert summary["bond_stats"]["bonds_per_particle_mean"] == pytest.approx(2 * len(bonds) / len(packing.radii))
+    assert summary["roses"].read_bytes()[:4] == b"\x89PNG"

@@ -76,17 +76,21 @@ def attach_bonds(state: State, pairs, youngs_modulus, poisson_ratio, *, radius=N
     """
     pairs = np.asarray(pairs)
     if pairs.size == 0:
-        pairs = pairs.reshape(0, 2)
-    if pairs.ndim == 2 and pairs.shape[1] == 2 and pairs.size and np.issubdtype(pairs.dtype, np.integer):
-        outside = np.flatnonzero((pairs < 0).any(axis=1) | (pairs >= state.n_particles).any(axis=1))
-        if outside.size:
-            raise ValueError(f"bond {outside[0]} {pairs[outside[0]].tolist()} refers to a missing particle "
-                             f"(there are {state.n_particles} particles)")
+        pairs = np.zeros((0, 2), np.int64)
+    if pairs.ndim != 2 or pairs.shape[1] != 2:
+        raise ValueError(f"bond pairs must have shape (m, 2), got {pairs.shape}")
+    if not np.issubdtype(pairs.dtype, np.integer):
+        if not np.all(np.mod(pairs, 1) == 0):
+            raise ValueError("bond pairs must hold integer particle indices")
+        pairs = pairs.astype(np.int64)
+    outside = np.flatnonzero((pairs < 0).any(axis=1) | (pairs >= state.n_particles).any(axis=1))
+    if outside.size:
+        raise ValueError(f"bond {outside[0]} {pairs[outside[0]].tolist()} refers to a missing particle "
+                         f"(there are {state.n_particles} particles)")
     if radius is None:
         if not radius_multiplier > 0:
             raise ValueError(f"radius_multiplier must be > 0, got {radius_multiplier!r}")
-        radius = radius_multiplier * np.minimum(state.radii[pairs[:, 0]], state.radii[pairs[:, 1]]) \
-            if pairs.size else np.zeros(0)
+        radius = radius_multiplier * np.minimum(state.radii[pairs[:, 0]], state.radii[pairs[:, 1]])
     # bondframe validates the pairs and material and builds the same K and frames as the static branch
     frame = Frame(state.positions, pairs, radius, youngs_modulus, poisson_ratio, shear_factor)
     m = frame.n_bonds
@@ -324,6 +328,7 @@ class BondForces:
     ``breakable=None`` evaluates stresses only when some strength is finite (SPEC 2.3).
     ``increment_frame``: ``"midpoint"`` (default) or ``"previous"`` (SPEC 3.3 literally).
     ``parallel=None`` uses the threaded kernels from ``PARALLEL_THRESHOLD`` bonds on.
+    The particle → bond incidence is built here: create the component after ``attach_bonds``.
     Broken bonds are appended to ``break_events`` as (time [s], bond, mode, x, y, z [m]).
     """
 

@@ -30,6 +30,14 @@ def test_report_lists_the_components_in_order_and_their_time():
     assert all(seconds >= 0 for seconds in report["seconds"].values()) and report["steps"] == 20
 
 
+def test_progress_bar_and_a_scene_without_bonds(capsys):
+    state = State.from_particles([[0, 0, 0], [1, 0, 0]], 0.1, 1000.0, 1e9, 0.3)
+    attach_bonds(state, [], 1e9, 0.3)
+    Engine(state, [BondForces(state), Gravity()], time_step=1e-3).run(50, progress=True)
+    assert "50/50" in capsys.readouterr().err
+    np.testing.assert_allclose(state.positions[:, 2], -0.5 * 9.81 * 0.05**2, rtol=1e-12)
+
+
 def test_duplicate_component_names_are_rejected():
     state = overlapping_bonded_pair()
     with pytest.raises(ValueError, match="unique"):

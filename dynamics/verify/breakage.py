@@ -36,7 +36,7 @@ EXCESS = np.ceil(STEPS_TO_BREAK) - STEPS_TO_BREAK
 def single_bond_breakage(mode, axis=(1.0, 0.0, 0.0), strength=SINGLE_BOND["strength"],
                          steps_to_break=STEPS_TO_BREAK):
     """Drive one bond to failure; returns (stress at break, strength, one-step increment,
-    break time, predicted break time, mode name, seconds)."""
+    break time, predicted break time, mode name, seconds, break events)."""
     p = SINGLE_BOND
     axis = np.asarray(axis, float) / np.linalg.norm(axis)
     with stopwatch() as elapsed:

@@ -13,7 +13,8 @@ from scipy.spatial import cKDTree
 ROSE_PLANES = (("XY", 0, 1), ("XZ", 0, 2), ("YZ", 1, 2))
 
 
-def _check_particles(positions, radii):
+def validate_particles(positions, radii):
+    """Positions (n, 3) and radii (n,) as float arrays; a clear error names the first bad item."""
     positions = np.asarray(positions, float)
     radii = np.asarray(radii, float)
     if positions.ndim != 2 or positions.shape[1] != 3:
@@ -55,7 +56,7 @@ def create_bonds(positions, radii, contact_radius_multiplier=1.2, bond_radius_mu
     With ``type_id`` (n,) and ``allowed_type_pairs`` (e.g. ``[(0, 0), (0, 1)]``, unordered)
     only pairs of those types are bonded.
     """
-    positions, radii = _check_particles(positions, radii)
+    positions, radii = validate_particles(positions, radii)
     eta, lam = float(contact_radius_multiplier), float(bond_radius_multiplier)
     if not np.isfinite(eta) or eta <= 0:
         raise ValueError(f"contact_radius_multiplier = {contact_radius_multiplier!r} must be positive")

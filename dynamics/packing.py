@@ -31,7 +31,7 @@ import numba
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .fabric import create_bonds, fabric_tensor, bond_directions
+from .fabric import bond_directions, create_bonds, fabric_tensor, validate_particles
 
 _AXIS_PERMUTATION = {"x": (1, 2, 0), "y": (2, 0, 1), "z": (0, 1, 2)}
 _CYLINDER, _BOX = 0, 1
@@ -465,6 +465,11 @@ class Packing:
     container: Cylinder | Box
     seed: int | None = None
     stats: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.positions, self.radii = validate_particles(self.positions, self.radii)
+        if not isinstance(self.container, (Cylinder, Box)):
+            raise TypeError(f"container must be a Cylinder or a Box, got {type(self.container).__name__}")
 
     def save(self, path):
         """Write the packing to an ``.npz`` file (no pickles)."""

@@ -113,6 +113,24 @@ def test_save_load_round_trip(tmp_path, disc_packing):
     assert loaded.stats == disc_packing.stats
 
 
+def test_plain_rule_without_momentum_and_a_cylinder_along_x():
+    """β = 0 (each sphere moves by ω times its summed overlap vectors) also reaches the target."""
+    packing = pack(Cylinder(0.015, 0.03, axis="x"), RADII, seed=5, momentum=0.0)
+    x, r = packing.positions, packing.radii
+    assert brute_force_pair_ratios(x, r).max() <= TARGET * (1 + 1e-12)
+    assert np.all(np.hypot(x[:, 1], x[:, 2]) + r <= 0.015 + TARGET * r)
+    assert np.all((x[:, 0] - r >= -TARGET * r) & (x[:, 0] + r <= 0.03 + TARGET * r))
+
+
+def test_packing_rejects_bad_arrays():
+    with pytest.raises(ValueError, match=r"radii\[2\]"):
+        Packing(np.zeros((3, 3)), np.array([1e-3, 1e-3, 0.0]), Box((0.1, 0.1, 0.1)))
+    with pytest.raises(TypeError, match="Cylinder or a Box"):
+        Packing(np.zeros((1, 3)), np.ones(1), container="mould")
+    with pytest.raises(TypeError, match="seed"):
+        pack(Box((0.02, 0.02, 0.02)), RADII, seed=1.5)
+
+
 def test_uniform_radii_mean_volume_and_from_mean():
     a, b = 1.28e-3, 3.02e-3
     integral, _ = quad(lambda r: 4 / 3 * np.pi * r**3 / (b - a), a, b)

@@ -7,11 +7,13 @@ from dynamics.verify.breakage import EXCESS, single_bond_breakage
 from dynamics.verify.conservation import energy_error, momentum_drift, rigid_rotation_force
 
 
-def test_energy_error_is_second_order_in_time_step():
-    coarse, _, _ = energy_error(0.2, periods=100)
-    fine, _, _ = energy_error(0.1, periods=100)
+def test_energy_error_is_second_order_in_time_step_and_bounded():
+    coarse, coarse_drift, _, _ = energy_error(0.2, periods=200)
+    fine, fine_drift, _, _ = energy_error(0.1, periods=200)
     assert coarse < 0.02
     assert 3.4 < coarse / fine < 4.6
+    # the error oscillates about a constant offset (Verlet's shadow energy): no secular drift
+    assert abs(coarse_drift) < 0.01 * coarse and abs(fine_drift) < 0.01 * fine
 
 
 @pytest.mark.parametrize("axis", [(0, 0, 1), (1, 0, 0), (1, 1, 1)])

@@ -52,18 +52,22 @@ def total_energy(state):
 
 
 def energy_error(time_step_fraction, periods=400, cells=3, seed=0):
-    """Largest |E(t) − E(0)|/E(0) over ``periods`` × Δt_crit of an undamped cluster; (error, seconds, steps)."""
+    """Energy of an undamped cluster over ``periods`` × Δt_crit, sampled every 5 steps:
+    (largest |E(t) − E(0)|/E(0), secular drift, seconds, steps). The drift is the change of
+    the mean of (E − E₀)/E₀ from the first to the last quarter of the run (0 if bounded)."""
     with stopwatch() as elapsed:
         state = bonded_cluster(cells, seed, speed=1e-2, spin=10.0)
         critical = exact_time_step(state)
         engine = Engine(state, [BondForces(state)], time_step_fraction * critical, stability_bound=critical)
         steps = int(round(periods / time_step_fraction))
         start = total_energy(state)
-        worst = 0.0
+        errors = []
         for _ in range(steps // 5):
             engine.run(5)
-            worst = max(worst, abs(total_energy(state) - start) / start)
-    return worst, elapsed(), steps
+            errors.append(total_energy(state) / start - 1.0)
+        quarter = max(len(errors) // 4, 1)
+        drift = float(np.mean(errors[-quarter:]) - np.mean(errors[:quarter]))
+    return float(np.max(np.abs(errors))), drift, elapsed(), steps
 
 
 class RigidRotation:
@@ -133,13 +137,16 @@ def run(output_dir, quick=False) -> FamilyReport:
         reference="conservation laws (energy error O(Δt²), momenta exact) and objectivity (rigid motion → no force)",
         inputs=dict(CLUSTER, cells=3))
     fractions = (0.4, 0.2, 0.1) if quick else (0.4, 0.2, 0.1, 0.05)
-    periods = 100 if quick else 400
+    periods = 200 if quick else 400
     errors = []
     for fraction in fractions:
-        error, seconds, steps = energy_error(fraction, periods)
+        error, drift, seconds, steps = energy_error(fraction, periods)
         errors.append(error)
         report.rows.append(Row(f"energy, Δt = {fraction} Δt_crit", "max |ΔE|/E₀", error, 0.0, seconds,
                                tolerance=0.05, remark=f"{steps} steps over {periods} Δt_crit", size=1 / fraction))
+        report.rows.append(Row(f"energy, Δt = {fraction} Δt_crit", "secular drift of ΔE/E₀ (last − first quarter)",
+                               drift, 0.0, 0.0, tolerance=0.05 * error, size=1 / fraction,
+                               remark="bounded: the drift stays below 5 % of the largest error"))
     for (fraction, error), previous in zip(list(zip(fractions, errors))[1:], errors[:-1]):
         report.rows.append(Row(f"energy, Δt {2 * fraction} → {fraction} Δt_crit", "error ratio (Δt² → 4)",
                                previous / error, 4.0, 0.0, tolerance=0.25, size=1 / fraction))

@@ -10,6 +10,7 @@ from .bonds import BondForces, attach_bonds, bond_strain_energy
 from .damping import CundallDamping
 from .engine import BlowUpError, Engine, relax
 from .integrate import Gravity, angular_momentum, kinetic_energy, linear_momentum
+from .output import RunOutput, load_checkpoint, save_checkpoint, write_vtu
 from .state import BREAK_MODES, State
 from .strengths import BondStrengths, bond_strengths
 from .timestep import TimeStepError, exact_time_step, gershgorin_time_step, time_step_estimates
@@ -18,4 +19,5 @@ __all__ = [
     "State", "BREAK_MODES", "attach_bonds", "BondForces", "bond_strain_energy", "CundallDamping", "Gravity",
     "Engine", "relax", "BlowUpError", "TimeStepError", "kinetic_energy", "linear_momentum", "angular_momentum",
     "bond_strengths", "BondStrengths", "exact_time_step", "gershgorin_time_step", "time_step_estimates",
+    "RunOutput", "save_checkpoint", "load_checkpoint", "write_vtu",
 ]

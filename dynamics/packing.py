@@ -603,6 +603,8 @@ def pack(
                     f"rounds (largest overlap ratio {worst.max():.4g})"
                 )
             removed = _remove_overlapping(container, positions, radii, limit, measure)
+            if not removed.any():  # rounding between the kernel and the pair search: still progress
+                removed[np.argmax(worst)] = True
             positions, radii = positions[~removed], radii[~removed]
             if progress is not None:
                 progress({"stage": stage, "measure": measure, "limit_ratio": float(limit),

@@ -135,12 +135,10 @@ def bond_statistics(positions, bonds):
 
 def plot_rose_diagrams(directions, path, bins=36, title=None):
     """Presentation: write the rose diagrams of the XY, XZ and YZ planes to a PNG file."""
-    import matplotlib
+    from matplotlib.figure import Figure  # optional dependency, no pyplot state or backend change
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    figure, axes = plt.subplots(1, 3, subplot_kw={"projection": "polar"}, figsize=(12, 4.3))
+    figure = Figure(figsize=(12, 4.3))
+    axes = figure.subplots(1, 3, subplot_kw={"projection": "polar"})
     for ax, (name, _, _) in zip(axes, ROSE_PLANES):
         edges, counts = rose_histogram(directions, name, bins)
         ax.bar(edges[:-1], counts, width=np.diff(edges), align="edge", edgecolor="k", linewidth=0.4)
@@ -150,5 +148,4 @@ def plot_rose_diagrams(directions, path, bins=36, title=None):
         figure.suptitle(title)
     figure.tight_layout()
     figure.savefig(path, dpi=120)
-    plt.close(figure)
     return path

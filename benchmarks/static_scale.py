@@ -86,6 +86,23 @@ def peak_memory_bytes():
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
+def economy_svd_for_tall_matrices():
+    """Stand-in for a pending one-line fix in ``Frame._check_mechanisms`` (see the report).
+
+    It calls ``np.linalg.svd(at_supports, full_matrices=True)`` on a (supported DOFs × 6)
+    matrix and uses only s and vᵀ, which the economy SVD gives identically when there are
+    at least 6 rows; the full U is (supported DOFs)², 6.9 GB at 1M beams.
+    """
+    full_svd = np.linalg.svd
+
+    def svd(a, full_matrices=True, **options):
+        a = np.asarray(a)
+        tall = a.ndim == 2 and a.shape[0] >= a.shape[1]
+        return full_svd(a, full_matrices=full_matrices and not tall, **options)
+
+    np.linalg.svd = svd
+
+
 def run_bondframe(nodes_per_edge, diagonals, repeats, solver, rtol):
     """One size, ``repeats`` times, in this process: timings and the top displacements."""
     runs = []
@@ -223,11 +240,15 @@ def main(argv=None):
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--solver", default="auto", choices=("auto", "direct", "iterative"))
     parser.add_argument("--rtol", type=float, default=1e-9, help="accuracy asked of Frame.solve")
+    parser.add_argument("--economy-svd", action="store_true",
+                        help="patch numpy's SVD to the economy form in the mechanism check (recorded in the JSON)")
     parser.add_argument("--worker", choices=("bondframe", "opensees"), help=argparse.SUPPRESS)
     parser.add_argument("--edge", type=int, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
 
     if args.worker == "bondframe":
+        if args.economy_svd:
+            economy_svd_for_tall_matrices()
         print(json.dumps(run_bondframe(args.edge, args.diagonals, args.repeats, args.solver, args.rtol)))
         return
     if args.worker == "opensees":
@@ -239,12 +260,14 @@ def main(argv=None):
     opensees_edges = {nodes_per_edge_for(b, args.diagonals) for b in opensees_sizes}
     common = ["--repeats", str(args.repeats), "--solver", args.solver, "--rtol", repr(args.rtol)]
     common += ["--diagonals"] if args.diagonals else []
+    common += ["--economy-svd"] if args.economy_svd else []
     report = {"benchmark": "static_scale", "machine": machine(),
               "scene": {"spacing_m": SPACING, "radius_m": RADIUS, "youngs_modulus_Pa": YOUNGS_MODULUS,
                         "poisson_ratio": POISSON_RATIO, "shear_factor": SHEAR_FACTOR,
                         "diagonals": args.diagonals, "support": "bottom face fixed (all 6 DOFs)",
                         "load_N": {"top face total X": LATERAL_LOAD, "top face total Z": VERTICAL_LOAD}},
-              "options": {"repeats": args.repeats, "solver": args.solver, "rtol": args.rtol},
+              "options": {"repeats": args.repeats, "solver": args.solver, "rtol": args.rtol,
+                          "economy_svd_patch": args.economy_svd},
               "sizes": []}
     for edge in sorted({nodes_per_edge_for(b, args.diagonals) for b in args.beams} | opensees_edges):
         record = in_subprocess(["--worker", "bondframe", "--edge", str(edge), *common])

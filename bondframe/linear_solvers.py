@@ -120,9 +120,10 @@ class IterativeSolver:
     name = "iterative (PCG + smoothed-aggregation AMG)"
 
     def __init__(self, scaled_matrix, near_null_space=None, rtol=1e-10, max_iterations=2000,
-                 free=None, n_dofs=None, dofs_per_node=1):
+                 free=None, n_dofs=None, dofs_per_node=1, scale=None):
         """``free`` (DOF numbers of the rows, of ``n_dofs`` in all, ``dofs_per_node`` per node)
-        lets the AMG see node blocks; without it the matrix is taken as it is."""
+        lets the AMG see node blocks; without it the matrix is taken as it is. With ``scale``
+        the matrix is the unscaled K_ff, scaled on the way in (saves a copy of the matrix)."""
         import pyamg
 
         start = time.perf_counter()
@@ -130,14 +131,21 @@ class IterativeSolver:
         n = matrix.shape[0]
         self.free = np.arange(n) if free is None else np.asarray(free, np.int64)
         self.size = n if free is None else int(n_dofs)
-        self.matrix = matrix if free is None else embed_in_node_blocks(matrix, self.free, self.size, dofs_per_node)
+        if free is None:
+            self.matrix = matrix if scale is None else scale_symmetrically(matrix, scale)
+        else:
+            self.matrix = embed_in_node_blocks(matrix, self.free, self.size, dofs_per_node, scale)
         self.rtol = rtol
         self.max_iterations = max_iterations
         B = np.zeros((self.size, 1 if near_null_space is None else near_null_space.shape[1]))
         B[self.free] = 1.0 if near_null_space is None else near_null_space
         with threadpool_limits(limits=BLAS_THREADS):
+            # S has a unit diagonal, so Richardson smoothing of the first prolongator is the
+            # Jacobi one; ρ(S) is given (pyamg reads A.rho) from a short seeded Lanczos run.
+            self.matrix.rho = largest_eigenvalue_estimate(self.matrix)
             self.hierarchy = pyamg.smoothed_aggregation_solver(
                 self.matrix, B=B, symmetry="symmetric", improve_candidates=None,
+                smooth=[("richardson", {"omega": 4.0 / 3.0})] + [("jacobi", {"omega": 4.0 / 3.0})] * 9,
                 presmoother=("gauss_seidel", {"sweep": "forward"}),
                 postsmoother=("gauss_seidel", {"sweep": "backward"}),
                 max_coarse=300, coarse_solver="splu",  # max_coarse counts node blocks
@@ -206,6 +214,28 @@ class IterativeSolver:
         return float(high / low) if low > 0 else float("nan")
 
 
+def largest_eigenvalue_estimate(matrix, steps=20, seed=0):
+    """λ_max of a symmetric matrix from ``steps`` Lanczos steps (a lower bound, a few % low)."""
+    n = matrix.shape[0]
+    v = np.random.default_rng(seed).uniform(-1.0, 1.0, n)
+    v /= np.linalg.norm(v)
+    previous, beta = np.zeros(n), 0.0
+    alphas, betas = [], []
+    for _ in range(min(steps, n)):
+        w = matrix @ v - beta * previous
+        alpha = v @ w
+        w -= alpha * v
+        alphas.append(alpha)
+        beta = np.linalg.norm(w)
+        if beta <= 1e-12 * abs(alpha):
+            break
+        betas.append(beta)
+        previous, v = v, w / beta
+    from scipy.linalg import eigvalsh_tridiagonal
+
+    return float(eigvalsh_tridiagonal(np.array(alphas), np.array(betas[: len(alphas) - 1]))[-1])
+
+
 def scale_symmetrically(matrix, scale):
     """D^{-1/2} K D^{-1/2} as CSR, one pass over the entries: S_ij = s_i K_ij s_j."""
     csr = sp.csr_matrix(matrix)
@@ -221,12 +251,12 @@ def _scale_entries(indptr, indices, data, scale, out):
             out[p] = scale[i] * data[p] * scale[indices[p]]
 
 
-def embed_in_node_blocks(matrix, free, size, dofs_per_node):
+def embed_in_node_blocks(matrix, free, size, dofs_per_node, scale=None):
     """The free-DOF matrix put back at full size as BSR with d × d node blocks.
 
-    Row and column i of ``matrix`` go to DOF ``free[i]``; every constrained DOF
-    gets a unit diagonal and nothing else, so the system stays equivalent and
-    every node keeps a whole block (what block aggregation needs).
+    Row and column i of ``matrix`` (times s_i s_j with ``scale`` s) go to DOF ``free[i]``;
+    every constrained DOF gets a unit diagonal and nothing else, so the system stays
+    equivalent and every node keeps a whole block (what block aggregation needs).
     """
     d = int(dofs_per_node)
     if size % d:
@@ -238,7 +268,8 @@ def embed_in_node_blocks(matrix, free, size, dofs_per_node):
     reduced_of[free] = np.arange(free.size)
     indptr, columns = _block_pattern(csr.indptr, csr.indices, free, reduced_of, d, n_nodes)
     data = np.zeros((columns.size, d, d))
-    _block_values(csr.indptr, csr.indices, csr.data.astype(float, copy=False), free, reduced_of, d,
+    scale = np.ones(free.size) if scale is None else np.asarray(scale, float)
+    _block_values(csr.indptr, csr.indices, csr.data.astype(float, copy=False), scale, free, reduced_of, d,
                   indptr, columns, data)
     return sp.bsr_matrix((data, columns, indptr), shape=(size, size))
 
@@ -277,7 +308,7 @@ def _block_pattern(indptr, indices, free, reduced_of, d, n_nodes):
 
 
 @numba.njit(cache=True)
-def _block_values(indptr, indices, data, free, reduced_of, d, block_indptr, columns, out):
+def _block_values(indptr, indices, data, scale, free, reduced_of, d, block_indptr, columns, out):
     slot = np.full(block_indptr.size - 1, -1, np.int64)
     for node in range(block_indptr.size - 1):
         for k in range(block_indptr[node], block_indptr[node + 1]):
@@ -289,7 +320,7 @@ def _block_values(indptr, indices, data, free, reduced_of, d, block_indptr, colu
                 continue
             for p in range(indptr[i], indptr[i + 1]):
                 column = free[indices[p]]
-                out[slot[column // d], a, column % d] = data[p]
+                out[slot[column // d], a, column % d] = scale[i] * data[p] * scale[indices[p]]
 
 
 def _lanczos_extremes(alphas, betas):

@@ -308,17 +308,16 @@ class Frame:
             scale = jacobi_scaling(K_ff)
         except SingularStiffnessError as error:
             raise MechanismError(self._name_equations(error, free, active, "have no stiffness")) from None
-        S = scale_symmetrically(K_ff, scale)
         method = solver
         if method == "auto":
             method = "direct" if free.size <= DIRECT_SOLVER_LIMIT else "iterative"
         try:
             if method == "direct":
-                linear = DirectSolver(S)
-            else:
+                linear = DirectSolver(scale_symmetrically(K_ff, scale))
+            else:  # scales K_ff while embedding it in node blocks: one matrix copy fewer
                 near_null = rigid_body_modes(self.nodes, active)[free] / scale[:, None]
-                linear = IterativeSolver(S, near_null_space=near_null, rtol=min(rtol, 1e-9) * 1e-1,
-                                         free=free, n_dofs=n * k, dofs_per_node=k)
+                linear = IterativeSolver(K_ff, near_null_space=near_null, rtol=min(rtol, 1e-9) * 1e-1,
+                                         free=free, n_dofs=n * k, dofs_per_node=k, scale=scale)
         except SingularStiffnessError as error:
             raise MechanismError(self._name_equations(error, free, active, "are not restrained")) from None
         seconds["factorisation"] = time.perf_counter() - start

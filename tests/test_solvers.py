@@ -116,3 +116,6 @@ def test_scaling_and_embedding_against_scipy():
     reference = np.eye(18)
     reference[np.ix_(free, free)] = reduced.toarray()
     np.testing.assert_array_equal(embedded, reference)
+    scaled = embed_in_node_blocks(reduced, free, 18, 3, scale[free]).toarray()
+    reference[np.ix_(free, free)] = scale_symmetrically(reduced, scale[free]).toarray()
+    np.testing.assert_allclose(scaled, reference, rtol=1e-15)

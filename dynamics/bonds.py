@@ -150,17 +150,33 @@ def utilisation(state: State) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------- kernels
-@njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
-def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces, terms,
-                 midpoint, breakable, strengths, radii, time, break_time, break_mode, end_loads):
-    """One bond, steps 1–5 of SPEC 3.3; returns 1 if it broke in this step."""
+@njit(cache=True, error_model="numpy", inline="always")
+def _chord(b, positions, bonds):
+    """Particles i, j of bond b, its current length L and unit axis x̂ = (P_j − P_i)/L."""
     i = bonds[b, 0]
     j = bonds[b, 1]
     rx = positions[j, 0] - positions[i, 0]
     ry = positions[j, 1] - positions[i, 1]
     rz = positions[j, 2] - positions[i, 2]
     length = np.sqrt(rx * rx + ry * ry + rz * rz)
-    xnx, xny, xnz = rx / length, ry / length, rz / length
+    return i, j, length, rx / length, ry / length, rz / length
+
+
+@njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
+def _complete_frame(xx, xy, xz, yx, yy, yz):
+    """ŷ, ẑ of a right-handed frame: ŷ = the given vector made ⟂ x̂ and normalised, ẑ = x̂ × ŷ."""
+    d = yx * xx + yy * xy + yz * xz
+    yx, yy, yz = yx - d * xx, yy - d * xy, yz - d * xz
+    norm = np.sqrt(yx * yx + yy * yy + yz * yz)
+    yx, yy, yz = yx / norm, yy / norm, yz / norm
+    return yx, yy, yz, xy * yz - xz * yy, xz * yx - xx * yz, xx * yy - xy * yx
+
+
+@njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
+def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces, terms,
+                 midpoint, breakable, strengths, radii, time, break_time, break_mode, end_loads):
+    """One bond, steps 1–5 of SPEC 3.3; returns 1 if it broke in this step."""
+    i, j, length, xnx, xny, xnz = _chord(b, positions, bonds)
     xox, xoy, xoz = frames[b, 0, 0], frames[b, 0, 1], frames[b, 0, 2]
     yox, yoy, yoz = frames[b, 1, 0], frames[b, 1, 1], frames[b, 1, 2]
     zox, zoy, zoz = frames[b, 2, 0], frames[b, 2, 1], frames[b, 2, 2]
@@ -185,23 +201,10 @@ def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames
     ynx = ypx * cs + (xny * ypz - xnz * ypy) * sn
     yny = ypy * cs + (xnz * ypx - xnx * ypz) * sn
     ynz = ypz * cs + (xnx * ypy - xny * ypx) * sn
-    d = ynx * xnx + yny * xny + ynz * xnz
-    ynx, yny, ynz = ynx - d * xnx, yny - d * xny, ynz - d * xnz
-    norm = np.sqrt(ynx * ynx + yny * yny + ynz * ynz)
-    ynx, yny, ynz = ynx / norm, yny / norm, ynz / norm
-    znx = xny * ynz - xnz * yny
-    zny = xnz * ynx - xnx * ynz
-    znz = xnx * yny - xny * ynx
+    ynx, yny, ynz, znx, zny, znz = _complete_frame(xnx, xny, xnz, ynx, yny, ynz)
     # frame that turns the increments into local axes
     if midpoint:
-        ymx, ymy, ymz = yox + ynx, yoy + yny, yoz + ynz
-        d = ymx * xmx + ymy * xmy + ymz * xmz
-        ymx, ymy, ymz = ymx - d * xmx, ymy - d * xmy, ymz - d * xmz
-        norm = np.sqrt(ymx * ymx + ymy * ymy + ymz * ymz)
-        ymx, ymy, ymz = ymx / norm, ymy / norm, ymz / norm
-        zmx = xmy * ymz - xmz * ymy
-        zmy = xmz * ymx - xmx * ymz
-        zmz = xmx * ymy - xmy * ymx
+        ymx, ymy, ymz, zmx, zmy, zmz = _complete_frame(xmx, xmy, xmz, yox + ynx, yoy + yny, yoz + ynz)
     else:
         xmx, xmy, xmz = xox, xoy, xoz
         ymx, ymy, ymz = yox, yoy, yoz
@@ -228,6 +231,15 @@ def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames
     f3 = forces[b, 3] + terms[b, 1] * (ta_x - tb_x)
     f4 = forces[b, 4] + terms[b, 7] * du_z + terms[b, 8] * ta_y + terms[b, 9] * tb_y
     f5 = forces[b, 5] + terms[b, 3] * du_y + terms[b, 4] * ta_z + terms[b, 5] * tb_z
+    return _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz,
+                        forces, frames, breakable, strengths, radii, time, break_time, break_mode, end_loads)
+
+
+@njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
+def _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz,
+                 forces, frames, breakable, strengths, radii, time, break_time, break_mode, end_loads):
+    """Step 5 of SPEC 3.3 from the α-end forces f0…f5 and the current frame: store F and the
+    frame, check the strengths, write the end loads; returns 1 if the bond broke."""
     # β end from equilibrium at the current length
     f6, f7, f8, f9 = -f0, -f1, -f2, -f3
     f10 = -f4 + length * f8
@@ -276,6 +288,72 @@ def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames
     return 0
 
 
+@njit(cache=True, inline="always")
+def _rotate(q, p, vx, vy, vz):
+    """R(q_p) v for the unit quaternion q[p] = (w, x, y, z)."""
+    w, x, y, z = q[p, 0], q[p, 1], q[p, 2], q[p, 3]
+    return ((1.0 - 2.0 * (y * y + z * z)) * vx + 2.0 * (x * y - w * z) * vy + 2.0 * (x * z + w * y) * vz,
+            2.0 * (x * y + w * z) * vx + (1.0 - 2.0 * (x * x + z * z)) * vy + 2.0 * (y * z - w * x) * vz,
+            2.0 * (x * z - w * y) * vx + 2.0 * (y * z + w * x) * vy + (1.0 - 2.0 * (x * x + y * y)) * vz)
+
+
+@njit(cache=True, inline="always")
+def _dot(a, bx, by, bz):
+    return a[0] * bx + a[1] * by + a[2] * bz
+
+
+@njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
+def _corotated_bond(b, positions, orientations, bonds, reference_frames, reference_lengths, frames, forces,
+                    terms, breakable, strengths, radii, time, break_time, break_mode, end_loads):
+    """Total-deformation variant: F = K u with u measured in the corotated frame (x̂ along the
+    chord, ŷ from the mean of the two ends' material ŷ); returns 1 if the bond broke."""
+    i, j, length, xx, xy, xz = _chord(b, positions, bonds)
+    g = reference_frames
+    ax = _rotate(orientations, i, g[b, 0, 0], g[b, 0, 1], g[b, 0, 2])   # material frame of the α end
+    ay = _rotate(orientations, i, g[b, 1, 0], g[b, 1, 1], g[b, 1, 2])
+    az = _rotate(orientations, i, g[b, 2, 0], g[b, 2, 1], g[b, 2, 2])
+    bx = _rotate(orientations, j, g[b, 0, 0], g[b, 0, 1], g[b, 0, 2])   # … and of the β end
+    by = _rotate(orientations, j, g[b, 1, 0], g[b, 1, 1], g[b, 1, 2])
+    bz = _rotate(orientations, j, g[b, 2, 0], g[b, 2, 1], g[b, 2, 2])
+    yx, yy, yz, zx, zy, zz = _complete_frame(xx, xy, xz, ay[0] + by[0], ay[1] + by[1], ay[2] + by[2])
+    # end rotations relative to the corotated frame: the skew part of Γ Eᵀ
+    ta_x = 0.5 * (_dot(ay, zx, zy, zz) - _dot(az, yx, yy, yz))
+    ta_y = 0.5 * (_dot(az, xx, xy, xz) - _dot(ax, zx, zy, zz))
+    ta_z = 0.5 * (_dot(ax, yx, yy, yz) - _dot(ay, xx, xy, xz))
+    tb_x = 0.5 * (_dot(by, zx, zy, zz) - _dot(bz, yx, yy, yz))
+    tb_y = 0.5 * (_dot(bz, xx, xy, xz) - _dot(bx, zx, zy, zz))
+    tb_z = 0.5 * (_dot(bx, yx, yy, yz) - _dot(by, xx, xy, xz))
+    f0 = -terms[b, 0] * (length - reference_lengths[b])
+    f1 = terms[b, 3] * (ta_z + tb_z)
+    f2 = terms[b, 7] * (ta_y + tb_y)
+    f3 = terms[b, 1] * (ta_x - tb_x)
+    f4 = terms[b, 8] * ta_y + terms[b, 9] * tb_y
+    f5 = terms[b, 4] * ta_z + terms[b, 5] * tb_z
+    return _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xx, xy, xz, yx, yy, yz, zx, zy, zz,
+                        forces, frames, breakable, strengths, radii, time, break_time, break_mode, end_loads)
+
+
+@njit(cache=True)
+def advance_orientations(orientations, angular_velocities, dt):
+    """q ← exp(ω Δt / 2) ⊗ q for every particle (unit quaternions (n, 4), w first), in place."""
+    for p in range(orientations.shape[0]):
+        ax = angular_velocities[p, 0] * dt
+        ay = angular_velocities[p, 1] * dt
+        az = angular_velocities[p, 2] * dt
+        angle = np.sqrt(ax * ax + ay * ay + az * az)
+        c = np.cos(0.5 * angle)
+        s = np.sin(0.5 * angle) / angle if angle > 0.0 else 0.5
+        dw, dx, dy, dz = c, ax * s, ay * s, az * s
+        w, x, y, z = orientations[p, 0], orientations[p, 1], orientations[p, 2], orientations[p, 3]
+        nw = dw * w - dx * x - dy * y - dz * z
+        nx = dw * x + dx * w + dy * z - dz * y
+        ny = dw * y - dx * z + dy * w + dz * x
+        nz = dw * z + dx * y - dy * x + dz * w
+        norm = np.sqrt(nw * nw + nx * nx + ny * ny + nz * nz)
+        orientations[p, 0], orientations[p, 1] = nw / norm, nx / norm
+        orientations[p, 2], orientations[p, 3] = ny / norm, nz / norm
+
+
 def _serial_and_parallel(function):
     """Two compilations of one kernel: serial (``prange`` runs as ``range``) and threaded.
 
@@ -302,6 +380,21 @@ def _update_bonds(positions, velocities, angular_velocities, dt, bonds, intact, 
     return broken
 
 
+def _corotate_bonds(positions, orientations, bonds, intact, reference_frames, reference_lengths, frames, forces,
+                    terms, breakable, strengths, radii, time, break_time, break_mode, end_loads):
+    """Every intact bond by the corotational variant; returns how many broke."""
+    broken = 0
+    for b in prange(bonds.shape[0]):
+        if intact[b]:
+            broke = _corotated_bond(b, positions, orientations, bonds, reference_frames, reference_lengths, frames,
+                                    forces, terms, breakable, strengths, radii, time, break_time, break_mode,
+                                    end_loads)
+            if broke:
+                intact[b] = False
+            broken += broke
+    return broken
+
+
 def _scatter_end_loads(offsets, bond_ids, ends, intact, end_loads, forces, moments):
     """Sum the bond end loads into each particle through the CSR incidence (parallel over particles)."""
     for p in prange(offsets.shape[0] - 1):
@@ -320,6 +413,7 @@ def _scatter_end_loads(offsets, bond_ids, ends, intact, end_loads, forces, momen
 
 _update_bonds_serial, _update_bonds_parallel = _serial_and_parallel(_update_bonds)
 _scatter_serial, _scatter_parallel = _serial_and_parallel(_scatter_end_loads)
+_corotate_bonds_serial, _corotate_bonds_parallel = _serial_and_parallel(_corotate_bonds)
 
 
 class BondForces:
@@ -373,6 +467,51 @@ class BondForces:
     def set_history(self, history: dict):
         events = np.asarray(history.get("break_events", np.zeros((0, 6))))
         self.break_events = [(float(t), int(b), int(m), float(x), float(y), float(z)) for t, b, m, x, y, z in events]
+
+
+class CorotationalBondForces(BondForces):
+    """Physics component: the corotational total-deformation cross-check of SPEC 3.3.
+
+    Each particle carries an orientation quaternion (advanced by exp(ω Δt/2) each step);
+    each bond end a material frame R_particle γ₀ (γ₀ = the frame at creation). The bond's
+    frame has x̂ along the chord and ŷ from the mean of the two material ŷ; the deformation
+    is u = (L − L₀ axially, end rotations = skew part of Γ Eᵀ), F = K u with the same K.
+    A rigid motion leaves u = 0 exactly, so it produces no force to round-off. Forces reach
+    the particles as in ``BondForces`` (same equilibrium, stresses, breakage and log).
+    """
+
+    def __init__(self, state: State, breakable=None, parallel=None):
+        super().__init__(state, breakable=breakable, parallel=parallel)
+        self.orientations = np.zeros((state.n_particles, 4))
+        self.orientations[:, 0] = 1.0
+        self.reference_frames = state.bond_frames.copy()
+        self.reference_lengths = state.bond_lengths.copy()
+
+    def add_forces(self, state: State, dt, forces, moments):
+        """Advance the orientations by ω Δt, evaluate every intact bond and add its loads."""
+        if dt > 0:
+            advance_orientations(self.orientations, state.angular_velocities, float(dt))
+        if state.n_bonds == 0:
+            return
+        update = _corotate_bonds_parallel if self.parallel else _corotate_bonds_serial
+        scatter = _scatter_parallel if self.parallel else _scatter_serial
+        broken = update(state.positions, self.orientations, state.bonds, state.bond_intact, self.reference_frames,
+                        self.reference_lengths, state.bond_frames, state.bond_forces, state.bond_stiffness_terms,
+                        self.breakable, state.bond_strengths, state.bond_radii, float(state.time),
+                        state.bond_break_time, state.bond_break_mode, self.end_loads)
+        scatter(self.offsets, self.bond_ids, self.ends, state.bond_intact, self.end_loads, forces, moments)
+        if broken:
+            self._record(state)
+
+    def get_history(self) -> dict:
+        return dict(super().get_history(), orientations=self.orientations.copy(),
+                    reference_frames=self.reference_frames.copy(), reference_lengths=self.reference_lengths.copy())
+
+    def set_history(self, history: dict):
+        super().set_history(history)
+        self.orientations = np.array(history["orientations"], float)
+        self.reference_frames = np.array(history["reference_frames"], float)
+        self.reference_lengths = np.array(history["reference_lengths"], float)
 
 
 def set_threads(count):

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from dynamics.verify.breakage import EXCESS, single_bond_breakage
-from dynamics.verify.conservation import energy_error, momentum_drift, rigid_rotation_force
+from dynamics.verify.conservation import energy_error, momentum_drift, rigid_rotation_force, scheme_difference
 
 
 def test_energy_error_is_second_order_in_time_step_and_bounded():
@@ -25,6 +25,13 @@ def test_rigid_rotation_produces_no_bond_force(axis):
     assert 3.8 < coarse / fine < 4.2            # the residue is the O(Δt²) chord/arc mismatch
     literal, _, _ = rigid_rotation_force(axis, 800, increment_frame="previous")
     assert literal > 1e3 * fine                   # SPEC 3.3's previous-frame rule shortens the bonds
+    exact, exact_moment, _ = rigid_rotation_force(axis, 400, corotational=True)
+    assert exact < 1e-12 and exact_moment < 1e-12  # the corotational variant: round-off
+
+
+def test_incremental_scheme_and_corotational_variant_agree():
+    difference, _ = scheme_difference(800)
+    assert difference < 1e-4
 
 
 def test_linear_and_angular_momentum_are_conserved_to_round_off():

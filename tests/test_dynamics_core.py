@@ -179,3 +179,18 @@ def test_strengths_truncated_by_resampling_and_seeded():
     assert np.mean(clipped.tensile == 0.0) > 0.05 and np.all(clipped.compressive == 500e6)
     with pytest.raises(ValueError, match="mean_shear"):
         bond_strengths(10, 1.0, 1.0, -1.0)
+
+
+def test_corotational_variant_resumes_and_runs_serial_or_parallel_alike():
+    from dynamics.bonds import CorotationalBondForces
+
+    a = bonded_cluster(3, seed=6, speed=1e-2, spin=10.0)
+    dt = 0.2 * gershgorin_time_step(a)
+    engine = Engine(a, [CorotationalBondForces(a, parallel=True)], dt)
+    engine.run(100)
+    saved, histories = State.from_arrays(a.as_arrays()), {k: np.copy(v) for k, v in engine.histories().items()}
+    engine.run(100)
+    resumed = Engine(saved, [CorotationalBondForces(saved, parallel=False)], dt, histories=histories)
+    resumed.run(100)
+    np.testing.assert_array_equal(saved.bond_forces, a.bond_forces)
+    np.testing.assert_array_equal(saved.angular_velocities, a.angular_velocities)

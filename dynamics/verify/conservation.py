@@ -3,8 +3,10 @@
 (b) energy: with no damping and no breakage the total energy E = kinetic + bond
     strain energy stays within O(Δt²) of its start (halving Δt → 4× smaller error);
 (c) rigid rotation of a bonded cluster about several axes, one turning bonds through
-    the vertical: bond forces vanish (O(Δt²) with the midpoint increment frame; the
-    literal previous-frame rule of SPEC 3.3 is O(Δt) and shown for comparison);
+    the vertical: bond forces vanish — to round-off with the corotational variant, as
+    O(Δt²) with the incremental scheme's midpoint increment frame (the literal
+    previous-frame rule of SPEC 3.3 is O(Δt) and shown for comparison); the incremental
+    scheme and the corotational variant agree on a vibrating, spinning cluster;
 (d) linear and angular momentum of a free cluster are conserved to round-off.
 """
 from __future__ import annotations
@@ -16,7 +18,7 @@ from scipy.spatial.transform import Rotation
 
 from bondframe.verify.rows import FamilyReport, Row, stopwatch
 
-from ..bonds import BondForces, attach_bonds, bond_strain_energy
+from ..bonds import BondForces, CorotationalBondForces, attach_bonds, bond_strain_energy
 from ..engine import Engine
 from ..fabric import create_bonds
 from ..integrate import angular_momentum, kinetic_energy, linear_momentum
@@ -94,13 +96,14 @@ class RigidRotation:
         """Kinematic driver: no force."""
 
 
-def rigid_rotation_force(axis, steps, angle=np.pi, increment_frame="midpoint", cells=3):
-    """max |F| / (E_b A) and max |M| / (E_b A r) after a rigid turn by ``angle`` in ``steps`` steps."""
+def rigid_rotation_force(axis, steps, angle=np.pi, increment_frame="midpoint", cells=3, corotational=False):
+    """max |F| / (E_b A) and max |M| / (E_b A r) after a rigid turn by ``angle`` in ``steps`` steps
+    (incremental scheme with the given increment frame, or the corotational variant)."""
     with stopwatch() as elapsed:
         state = bonded_cluster(cells)
         axis = np.asarray(axis, float) / np.linalg.norm(axis)
         time_step = 0.5 * gershgorin_time_step(state)
-        bonds = BondForces(state, increment_frame=increment_frame)
+        bonds = CorotationalBondForces(state) if corotational else BondForces(state, increment_frame=increment_frame)
         driver = RigidRotation(state.positions.mean(axis=0), axis * angle / (steps * time_step))
         engine = Engine(state, [bonds, driver], time_step, check_every=0)
         engine.run(steps)
@@ -108,6 +111,20 @@ def rigid_rotation_force(axis, steps, angle=np.pi, increment_frame="midpoint", c
         force = np.abs(state.bond_forces[:, [0, 1, 2, 6, 7, 8]]).max(axis=1) / axial
         moment = np.abs(state.bond_forces[:, [3, 4, 5, 9, 10, 11]]).max(axis=1) / (axial * state.bond_radii)
     return float(force.max()), float(moment.max()), elapsed()
+
+
+def scheme_difference(steps=2000, cells=3, seed=2):
+    """Largest difference of the bond forces of the incremental scheme and the corotational
+    variant on the same free, vibrating, spinning cluster, relative to the largest force."""
+    with stopwatch() as elapsed:
+        incremental = bonded_cluster(cells, seed, speed=1e-2, spin=10.0)
+        corotational = bonded_cluster(cells, seed, speed=1e-2, spin=10.0)
+        critical = exact_time_step(incremental)
+        Engine(incremental, [BondForces(incremental)], 0.1 * critical, stability_bound=critical).run(steps)
+        Engine(corotational, [CorotationalBondForces(corotational)], 0.1 * critical,
+               stability_bound=critical).run(steps)
+        difference = np.abs(incremental.bond_forces - corotational.bond_forces).max()
+    return float(difference / np.abs(incremental.bond_forces).max()), elapsed()
 
 
 def momentum_drift(steps=2000, cells=3, seed=1):
@@ -165,6 +182,14 @@ def run(output_dir, quick=False) -> FamilyReport:
         report.rows.append(Row(f"rigid half turn about {axis}, {steps[-1]} steps, previous-frame increments",
                                "max |F|/(E A)", force, 0.0, seconds,
                                remark="SPEC 3.3 literal rule, O(Δt): shown, not checked", size=steps[-1]))
+        force, moment, seconds = rigid_rotation_force(axis, steps[0], corotational=True)
+        report.rows.append(Row(f"rigid half turn about {axis}, {steps[0]} steps, corotational variant",
+                               "max |F|/(E A)", force, 0.0, seconds, tolerance=1e-12,
+                               remark=f"max |M|/(E A r) = {moment:.2e}", size=steps[0]))
+    difference, seconds = scheme_difference(800 if quick else 2000)
+    report.rows.append(Row("vibrating, spinning cluster", "max |F_incremental − F_corotational| / max |F|",
+                           difference, 0.0, seconds, tolerance=1e-4,
+                           remark="two independent bond kinematics, same K"))
     dp, dl, seconds = momentum_drift(500 if quick else 5000)
     report.rows.append(Row("free cluster", "|Δp| / Σ m|V|", dp, 0.0, seconds, tolerance=1e-12))
     report.rows.append(Row("free cluster", "|ΔL| / Σ (m|V||P| + I_p|ω|)", dl, 0.0, seconds, tolerance=1e-12))

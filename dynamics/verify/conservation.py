@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from bondframe.verify.plotting import pyplot, save_figure
 from bondframe.verify.rows import FamilyReport, Row, stopwatch
 
 from ..bonds import BondForces, CorotationalBondForces, attach_bonds, bond_strain_energy
@@ -200,17 +201,12 @@ def run(output_dir, quick=False) -> FamilyReport:
 
 
 def _plot_energy(path, fractions, errors):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     figure, axes = plt.subplots(figsize=(5, 3.5))
     axes.loglog(fractions, errors, "o-", label="max |ΔE|/E₀")
     axes.loglog(fractions, errors[0] * (np.asarray(fractions) / fractions[0]) ** 2, "k--", label="∝ Δt²")
     axes.set_xlabel("Δt / Δt_crit")
     axes.set_ylabel("energy error")
+    axes.set_title("Undamped bonded cluster (27 particles): energy error")
     axes.legend()
-    figure.tight_layout()
-    figure.savefig(path, dpi=120)
-    plt.close(figure)
-    return path
+    return save_figure(figure, path)

@@ -37,7 +37,11 @@ def state_rayleigh_time_step(state) -> float:
 
 
 def single_dof_time_steps(state) -> dict:
-    """{"translation": 2√(m/k_t), "rotation": 2√(I_p/k_r)} minimised over intact bonds [s]."""
+    """{"translation": 2√(m/k_t), "rotation": 2√(I_p/k_r)} minimised over intact bonds [s].
+
+    Estimates, not bounds: a particle with many bonds is stiffer than one bond (on the SPEC 4.2
+    specimen at η = 1.2 they exceed the exact 2/ω_max about 3×; use ``gershgorin_time_step``).
+    """
     intact = np.flatnonzero(state.bond_intact)
     if intact.size == 0:
         return {"translation": np.inf, "rotation": np.inf}

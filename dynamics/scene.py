@@ -1,0 +1,266 @@
+"""A bonded concrete specimen built from a packing and the SPEC 4.2 parameter set.
+
+``SceneParameters`` holds every parameter of SPEC 4.2 with the reference values as
+defaults (SI units in the names); presets change a few of them (``PRESETS``); a scene
+file (JSON or TOML, flat ``key = value``, optional ``preset``) changes any of them and
+unknown keys are rejected by name. ``build_specimen`` turns a packing into a ``State``:
+
+- particles: m = ρ 4/3 π r³ (times ``mass_scaling``), I_p = 2/5 m r² (SPEC 2);
+- bonds: every pair with |P_B − P_A| ≤ η (r_A + r_B), r_b = λ min(r_A, r_B) (SPEC 3.6);
+- strengths: σ = S (1 + ζ N), one truncated normal draw per bond (SPEC 1), seeded.
+
+Mass scaling (default 1, i.e. off) multiplies every particle mass and rotary inertia
+by s: the stable Δt grows by √s and a test at loading rate ε̇ with masses s m has the
+inertia effects of one at ε̇ √s with the true masses. Only the tests use it, and say so.
+"""
+from __future__ import annotations
+
+import difflib
+import json
+from dataclasses import asdict, dataclass, field, fields, replace
+from pathlib import Path
+
+import numpy as np
+
+from .bonds import attach_bonds
+from .fabric import bond_statistics, create_bonds
+from .packing import Box, Cylinder, Packing, UniformRadii, pack
+from .state import State
+from .strengths import bond_strengths
+
+SHAPES = ("cylinder", "prism", "disc")
+
+
+@dataclass(frozen=True)
+class SceneParameters:
+    """Every input of a bonded-specimen test; defaults are the SPEC 4.2 reference case.
+
+    Shapes: ``cylinder`` (diameter × height, axis z, loaded along z), ``prism`` (square
+    section diameter_m × diameter_m, height along z; a cube when both are equal) and
+    ``disc`` (diameter_m, thickness height_m along y, loaded across the diameter along z).
+    """
+
+    # specimen and packing (SPEC 4.1, 4.2)
+    shape: str = "cylinder"
+    diameter_m: float = 0.100
+    height_m: float = 0.200
+    radius_min_m: float = 1.28e-3
+    radius_max_m: float = 3.02e-3
+    density_kg_m3: float = 2700.0
+    # bond fabric (SPEC 3.6)
+    contact_radius_multiplier: float = 1.2          #: η
+    bond_radius_multiplier: float = 1.0             #: λ
+    # bonds (SPEC 1)
+    bond_youngs_modulus_pa: float = 35e9            #: E_b
+    bond_poisson_ratio: float = 0.2                 #: ν_b
+    bond_shear_factor: float = 10.0 / 9.0           #: f_s
+    bond_compressive_strength_pa: float = 500e6     #: S_C
+    bond_tensile_strength_pa: float = 60e6          #: S_T
+    bond_shear_strength_pa: float = 60e6            #: S_S
+    bond_compressive_variation: float = 0.8         #: ζ_C
+    bond_tensile_variation: float = 0.8             #: ζ_T
+    bond_shear_variation: float = 0.8               #: ζ_S
+    strength_distribution: str = "resample"         #: "resample" (truncated) or "clip"
+    # particles, Hertz–Mindlin (SPEC 3.4)
+    particle_youngs_modulus_pa: float = 40e9        #: E_p
+    particle_poisson_ratio: float = 0.25            #: ν_p
+    particle_restitution: float = 0.5               #: e
+    particle_sliding_friction: float = 1.0          #: μ_s
+    particle_rolling_friction: float = 0.0
+    # platens
+    platen_youngs_modulus_pa: float = 200e9
+    platen_poisson_ratio: float = 0.3
+    platen_restitution: float = 1e-4
+    platen_sliding_friction: float = 1.0
+    # numerics
+    time_step_s: float = 1e-7
+    strain_rate_per_s: float = 1.0                  #: platens close at ε̇ h₀ (each at ε̇ h₀ / 2)
+    global_damping: float = 0.0                     #: Cundall ι_d (SPEC 3.5)
+    gravity_m_s2: float = 0.0                       #: downwards along z; 0 = no gravity kernel
+    mass_scaling: float = 1.0                       #: s (see the module docstring); 1 = true masses
+    # end of a compression test (descending branch)
+    stop_stress_fraction: float = 0.5               #: stop when σ ≤ this × f_c′ after the peak …
+    stop_strain_factor: float = 2.5                 #: … or when ε ≥ this × ε_c, whichever first
+    max_strain: float = 0.05                        #: hard limit on ε
+    # randomness: packing and strengths
+    seed: int = 0
+
+    def __post_init__(self):
+        check_parameters(self)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def check_parameters(p: SceneParameters):
+    """Raise ValueError naming the first parameter out of its range."""
+    if p.shape not in SHAPES:
+        raise ValueError(f"shape = {p.shape!r} must be one of {SHAPES}")
+    if p.strength_distribution not in ("resample", "clip"):
+        raise ValueError(f"strength_distribution = {p.strength_distribution!r} must be 'resample' or 'clip'")
+    positive = ("diameter_m", "height_m", "radius_min_m", "radius_max_m", "density_kg_m3",
+                "contact_radius_multiplier", "bond_radius_multiplier", "bond_youngs_modulus_pa",
+                "bond_compressive_strength_pa", "bond_tensile_strength_pa", "bond_shear_strength_pa",
+                "particle_youngs_modulus_pa", "platen_youngs_modulus_pa", "time_step_s", "strain_rate_per_s",
+                "mass_scaling", "stop_strain_factor", "max_strain")
+    for name in positive:
+        value = getattr(p, name)
+        if not (isinstance(value, (int, float)) and value > 0 and (np.isfinite(value) or "strength" in name)):
+            raise ValueError(f"{name} = {value!r} must be a positive number")
+    for name in ("bond_compressive_variation", "bond_tensile_variation", "bond_shear_variation",
+                 "particle_sliding_friction", "particle_rolling_friction", "platen_sliding_friction",
+                 "gravity_m_s2", "bond_shear_factor"):
+        value = getattr(p, name)
+        if not (isinstance(value, (int, float)) and np.isfinite(value) and value >= 0):
+            raise ValueError(f"{name} = {value!r} must be a finite number >= 0")
+    for name in ("bond_poisson_ratio", "particle_poisson_ratio", "platen_poisson_ratio"):
+        if not -1.0 < getattr(p, name) < 0.5:
+            raise ValueError(f"{name} = {getattr(p, name)!r} must lie in (-1, 0.5)")
+    for name in ("particle_restitution", "platen_restitution"):
+        if not 0.0 < getattr(p, name) <= 1.0:
+            raise ValueError(f"{name} = {getattr(p, name)!r} must lie in (0, 1]")
+    if not 0.0 <= p.global_damping < 1.0:
+        raise ValueError(f"global_damping = {p.global_damping!r} must lie in [0, 1)")
+    if not 0.0 < p.stop_stress_fraction < 1.0:
+        raise ValueError(f"stop_stress_fraction = {p.stop_stress_fraction!r} must lie in (0, 1)")
+    if p.radius_min_m > p.radius_max_m:
+        raise ValueError(f"radius_min_m = {p.radius_min_m!r} exceeds radius_max_m = {p.radius_max_m!r}")
+    if not isinstance(p.seed, (int, np.integer)) or isinstance(p.seed, bool) or p.seed < 0:
+        raise ValueError(f"seed = {p.seed!r} must be an integer >= 0")
+
+
+def radii_for_mean(mean_radius_m, dispersion_factor=0.81):
+    """{radius_min_m, radius_max_m} of a uniform distribution with r_av and d_f = (r_max − r_min)/r_av."""
+    half = 0.5 * dispersion_factor * mean_radius_m
+    return {"radius_min_m": mean_radius_m - half, "radius_max_m": mean_radius_m + half}
+
+
+#: Named starting points (overrides of the SPEC 4.2 reference values).
+PRESETS = {
+    "reference": {},                                                   # 100 × 200 mm, ≈ 20,500 particles
+    "small": {"diameter_m": 0.050, "height_m": 0.100},                 # ≈ 2,500 particles
+    "tiny": {"diameter_m": 0.025, "height_m": 0.050},                  # ≈ 300 particles (tests)
+    "coarse": radii_for_mean(2.70e-3),                                 # SPEC 4.2 variant, ≈ 10,200 particles
+    "fine": radii_for_mean(1.92e-3),                                   # SPEC 4.2 variant, ≈ 29,000 particles
+    "cube": {"shape": "prism", "diameter_m": 0.100, "height_m": 0.100},
+    "cube_small": {"shape": "prism", "diameter_m": 0.050, "height_m": 0.050},
+    "disc": {"shape": "disc", "diameter_m": 0.100, "height_m": 0.050},  # Brazilian, t = D/2
+    "disc_small": {"shape": "disc", "diameter_m": 0.050, "height_m": 0.025},
+    "impact_disc": {"diameter_m": 0.080, "height_m": 0.020},           # flat disc (axis z) for the impact test
+}
+
+
+def preset(name: str, **overrides) -> SceneParameters:
+    """The parameters of a named preset, with ``overrides`` (unknown names rejected)."""
+    if name not in PRESETS:
+        raise ValueError(f"unknown preset {name!r}; available: {', '.join(PRESETS)}")
+    return parameters_from_mapping({**PRESETS[name], **overrides}, source=f"preset {name!r}")
+
+
+def parameters_from_mapping(values: dict, base: SceneParameters | None = None, source="scene") -> SceneParameters:
+    """``base`` (default: reference) with the entries of ``values``; unknown keys raise by name."""
+    known = {f.name: f for f in fields(SceneParameters)}
+    for key in values:
+        if key not in known:
+            close = difflib.get_close_matches(key, known, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise ValueError(f"{source}: unknown parameter {key!r}{hint}")
+    typed = {}
+    for key, value in values.items():
+        default = getattr(SceneParameters, key)
+        if isinstance(default, str):
+            if not isinstance(value, str):
+                raise ValueError(f"{source}: parameter {key!r} must be a string, got {value!r}")
+            typed[key] = value
+        elif key == "seed":
+            if isinstance(value, (bool, str)) or not isinstance(value, (int, float)) or not float(value).is_integer():
+                raise ValueError(f"{source}: parameter 'seed' must be an integer, got {value!r}")
+            typed[key] = int(value)
+        else:
+            if isinstance(value, (bool, str)) or not isinstance(value, (int, float)):
+                raise ValueError(f"{source}: parameter {key!r} must be a number, got {value!r}")
+            typed[key] = float(value)
+    return replace(base or SceneParameters(), **typed)
+
+
+def load_scene_file(path, **overrides) -> SceneParameters:
+    """Parameters from a JSON (``.json``) or TOML (``.toml``) scene file: flat keys of
+    ``SceneParameters``, optionally ``preset = "small"`` as the starting point."""
+    path = Path(path)
+    text = path.read_text()
+    if path.suffix.lower() == ".toml":
+        try:
+            import tomllib
+        except ImportError as error:  # Python 3.10
+            raise ValueError("TOML scene files need Python >= 3.11 (tomllib); use JSON") from error
+        values = tomllib.loads(text)
+    elif path.suffix.lower() == ".json":
+        values = json.loads(text)
+    else:
+        raise ValueError(f"scene file {path} must end in .json or .toml")
+    if not isinstance(values, dict):
+        raise ValueError(f"scene file {path} must hold a table of parameters")
+    values = dict(values)
+    base = preset(values.pop("preset")) if "preset" in values else SceneParameters()
+    return parameters_from_mapping({**values, **overrides}, base, source=f"scene file {path}")
+
+
+# ----------------------------------------------------------------------------- building
+def mould(p: SceneParameters):
+    """The packing container of the specimen shape (``dynamics.packing``)."""
+    if p.shape == "cylinder":
+        return Cylinder(0.5 * p.diameter_m, p.height_m, "z")
+    if p.shape == "disc":
+        return Cylinder(0.5 * p.diameter_m, p.height_m, "y")
+    return Box((p.diameter_m, p.diameter_m, p.height_m))
+
+
+def make_packing(p: SceneParameters, cache_path=None) -> Packing:
+    """Collective-rearrangement packing of the specimen (SPEC 4.1), seeded by ``p.seed``.
+
+    With ``cache_path`` an existing packing file made from the same mould, radii and seed is
+    loaded instead, and a new one is saved there.
+    """
+    container = mould(p)
+    key = {"container": str(container), "radius_min_m": p.radius_min_m, "radius_max_m": p.radius_max_m,
+           "seed": p.seed}
+    if cache_path is not None and Path(cache_path).exists():
+        cached = Packing.load(cache_path)
+        if cached.stats.get("key") == key:
+            return cached
+    packing = pack(container, UniformRadii(p.radius_min_m, p.radius_max_m), seed=p.seed)
+    packing.stats["key"] = key
+    if cache_path is not None:
+        packing.save(cache_path)
+    return packing
+
+
+@dataclass
+class Specimen:
+    """A bonded specimen: the DEM state, the packing it came from and its fabric statistics."""
+
+    state: State
+    packing: Packing
+    parameters: SceneParameters
+    fabric: dict = field(default_factory=dict)
+
+
+def build_specimen(p: SceneParameters, packing: Packing | None = None, type_id=0) -> Specimen:
+    """Particles of ``packing`` (made from ``p`` if None) with the bond fabric and strengths of ``p``."""
+    packing = make_packing(p) if packing is None else packing
+    positions, radii = np.asarray(packing.positions, float), np.asarray(packing.radii, float)
+    masses = p.mass_scaling * p.density_kg_m3 * 4.0 / 3.0 * np.pi * radii**3
+    state = State.from_particles(positions, radii, p.density_kg_m3, p.particle_youngs_modulus_pa,
+                                 p.particle_poisson_ratio, masses=masses, type_id=type_id)
+    pairs, bond_radii = create_bonds(positions, radii, p.contact_radius_multiplier, p.bond_radius_multiplier)
+    strengths = bond_strengths(len(pairs), p.bond_tensile_strength_pa, p.bond_compressive_strength_pa,
+                               p.bond_shear_strength_pa, p.bond_tensile_variation, p.bond_compressive_variation,
+                               p.bond_shear_variation, seed=p.seed, method=p.strength_distribution)
+    attach_bonds(state, pairs, p.bond_youngs_modulus_pa, p.bond_poisson_ratio, radius=bond_radii,
+                 shear_factor=p.bond_shear_factor, strengths=strengths)
+    fabric = bond_statistics(positions, pairs)
+    fabric["particles"] = int(len(radii))
+    fabric["porosity"] = packing.stats.get("porosity")
+    fabric["radius_mean_m"] = float(radii.mean())
+    fabric["dispersion_factor"] = float((radii.max() - radii.min()) / radii.mean())
+    return Specimen(state, packing, p, fabric)

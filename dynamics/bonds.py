@@ -18,6 +18,9 @@ kernel applies its ten distinct nonzero terms. Each step, for each intact bond:
    momentum are conserved to round-off); stresses (SPEC 1) against strengths when
    the scene is breakable; a broken bond applies no force from this step on;
    otherwise −Tᵀ F is applied to the two particles.
+
+``CorotationalBondForces`` is the corotational total-deformation cross-check of SPEC 3.3
+(same K, same step 5): exact for rigid motions, it agrees with the incremental scheme.
 """
 from __future__ import annotations
 
@@ -437,6 +440,7 @@ class BondForces:
         self.offsets, self.bond_ids, self.ends = particle_bond_incidence(state.bonds, state.n_particles)
         self.end_loads = np.zeros((state.n_bonds, 9))
         self.break_events = []
+        self._logged = state.bond_break_mode > 0   # broken before this component existed: not logged
 
     def add_forces(self, state: State, dt, forces, moments):
         """Advance every intact bond by one increment and add its loads to ``forces``, ``moments``."""
@@ -453,8 +457,9 @@ class BondForces:
             self._record(state)
 
     def _record(self, state):
-        """Append the bonds that broke at ``state.time`` (ordered by bond id) to ``break_events``."""
-        new = np.flatnonzero(state.bond_break_time == state.time)
+        """Append the bonds broken since the last record (ordered by bond id) to ``break_events``."""
+        new = np.flatnonzero((state.bond_break_mode > 0) & ~self._logged)
+        self._logged[new] = True
         middle = 0.5 * (state.positions[state.bonds[new, 0]] + state.positions[state.bonds[new, 1]])
         for bond, point in zip(new, middle):
             self.break_events.append((float(state.time), int(bond), int(state.bond_break_mode[bond]),
@@ -467,6 +472,7 @@ class BondForces:
     def set_history(self, history: dict):
         events = np.asarray(history.get("break_events", np.zeros((0, 6))))
         self.break_events = [(float(t), int(b), int(m), float(x), float(y), float(z)) for t, b, m, x, y, z in events]
+        self._logged[[event[1] for event in self.break_events]] = True
 
 
 class CorotationalBondForces(BondForces):

@@ -90,6 +90,8 @@ def test_kernel_stresses_break_exactly_at_bondframe_stresses(criterion):
         assert bool(state.bond_intact[0]) is survives
         if not survives:
             assert state.bond_break_mode[0] == criterion + 1 and len(component.break_events) == 1
+            component.add_forces(state, 0.0, np.zeros((2, 3)), np.zeros((2, 3)))   # same time again
+            assert len(component.break_events) == 1
         np.testing.assert_allclose(utilisation(state)[0, criterion], 1.0 / factor, rtol=1e-12)
 
 

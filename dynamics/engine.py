@@ -16,6 +16,10 @@ from .integrate import drift, half_kick, kinetic_energy
 from .timestep import TimeStepError, gershgorin_time_step, state_rayleigh_time_step
 
 
+#: Consecutive checks of kinetic-energy growth that count as a blow-up (see ``Engine.check_stability``).
+GROWTH_CHECKS = 3
+
+
 class BlowUpError(RuntimeError):
     """The explicit integration became unstable (NaN or runaway kinetic energy)."""
 
@@ -28,7 +32,7 @@ class Engine:
     2/ω_max from ``timestep.exact_time_step``). With contacts (a component whose name
     contains ``"contact"``) a Δt above the Rayleigh estimate warns. Every ``check_every`` steps the
     engine stops with ``BlowUpError`` on non-finite values or kinetic energy growing more
-    than ``blowup_factor`` times between two checks. ``histories`` (from a checkpoint, see
+    than ``blowup_factor`` times between checks at ``GROWTH_CHECKS`` consecutive checks. ``histories`` (from a checkpoint, see
     ``dynamics.output``) resumes a run exactly instead of evaluating the initial forces.
     """
 
@@ -68,6 +72,7 @@ class Engine:
         self.seconds = {name: 0.0 for name in names}
         self.seconds["integration"] = 0.0
         self._checked_energy = None
+        self._growth_streak = 0
         self._steps_run = 0
         if histories is None:
             self.evaluate_forces(0.0)
@@ -123,10 +128,16 @@ class Engine:
         energy = kinetic_energy(state)
         previous = self._checked_energy
         self._checked_energy = energy
-        if previous and energy > self.blowup_factor * previous:
-            raise BlowUpError(f"step {state.step} (t = {state.time:.6g} s): kinetic energy grew from "
-                              f"{previous:.4g} J to {energy:.4g} J in {self.check_every} steps; the integration "
-                              f"is unstable (time step {self.time_step:.4g} s, bound {self.stability_bound:.4g} s)")
+        # An instability grows geometrically and keeps growing; a physical start from rest or the
+        # rebound of an impact (E_k ≈ 0 and back) grows once and then levels off. So only a
+        # growth by more than ``blowup_factor`` at GROWTH_CHECKS consecutive checks is a blow-up.
+        growing = bool(previous) and energy > self.blowup_factor * previous
+        self._growth_streak = self._growth_streak + 1 if growing else 0
+        if self._growth_streak >= GROWTH_CHECKS:
+            raise BlowUpError(f"step {state.step} (t = {state.time:.6g} s): kinetic energy grew more than "
+                              f"{self.blowup_factor:g}× at each of the last {GROWTH_CHECKS} checks (now "
+                              f"{energy:.4g} J); the integration is unstable (time step {self.time_step:.4g} s, "
+                              f"bound {self.stability_bound:.4g} s)")
 
     def run(self, steps, output=None, progress=False, stop=None):
         """Run ``steps`` steps (or until ``stop(engine)`` is true); ``output`` records as it goes."""
@@ -158,7 +169,8 @@ class Engine:
     def histories(self) -> dict:
         """Checkpoint data of the engine and its components."""
         out = {"engine/forces": self.forces, "engine/moments": self.moments,
-               "engine/checked_energy": np.array(np.nan if self._checked_energy is None else self._checked_energy)}
+               "engine/checked_energy": np.array(np.nan if self._checked_energy is None else self._checked_energy),
+               "engine/growth_streak": np.array(self._growth_streak)}
         for component in self.components:
             if hasattr(component, "get_history"):
                 for key, value in component.get_history().items():
@@ -171,6 +183,7 @@ class Engine:
         self.moments[:] = histories["engine/moments"]
         energy = float(histories["engine/checked_energy"])
         self._checked_energy = None if np.isnan(energy) else energy
+        self._growth_streak = int(histories.get("engine/growth_streak", 0))
         for component in self.components:
             if hasattr(component, "set_history"):
                 prefix = f"{component.name}/"

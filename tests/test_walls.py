@@ -53,7 +53,7 @@ def sphere_on_plane(normal_speed, tangential_speed=0.0, restitution=1.0, frictio
     wall = PlaneWall([0, 0, 0], [0, 0, 1], velocity=wall_velocity, youngs_modulus=E_W, poisson_ratio=NU_W,
                      restitution=restitution, sliding_friction=friction)
     duration = hertz_contact_time(state.masses[0], radius, wall_youngs_star(), normal_speed)
-    engine = Engine(state, [wall], duration / steps_per_contact, check_every=0)   # KE passes through ~0
+    engine = Engine(state, [wall], duration / steps_per_contact)   # KE passes through ~0: no false blow-up
     engine.run(int(2.0 * steps_per_contact))
     return state, wall, duration
 
@@ -132,7 +132,7 @@ def test_particle_bounces_off_the_cylinder_with_restitution():
                                  velocities=[[1.0, 0, 0]])
     wall = CylinderWall([0, 0, 0], [0, 0, 1], mould_radius, youngs_modulus=E_W, poisson_ratio=NU_W, restitution=0.5)
     duration = hertz_contact_time(state.masses[0], radius, wall_youngs_star(), 1.0)
-    Engine(state, [wall], duration / 800, check_every=0).run(1600)
+    Engine(state, [wall], duration / 800).run(1600)
     assert state.velocities[0, 0] == pytest.approx(-0.5, rel=0.01)
     np.testing.assert_allclose(state.velocities[0, 1:], 0, atol=1e-12)
 

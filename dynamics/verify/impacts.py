@@ -75,7 +75,7 @@ def sliding_impulse_theory(normal_speed, tangential_speed, friction, restitution
 
 def advance(state, components, dt, steps, observe=None):
     """Run up to ``steps`` velocity-Verlet steps of the engine; ``observe(state)`` after each, True stops."""
-    engine = Engine(state, components, dt, check_every=0)   # a head-on impact brings KE to ~0 and back
+    engine = Engine(state, components, dt)
     for _ in range(steps):
         engine.step()
         if observe is not None and observe(state):

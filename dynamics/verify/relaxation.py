@@ -23,6 +23,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from bondframe.section import circular_section, shear_modulus
+from bondframe.corotational import solve_corotational
 from bondframe.structures import cantilever, ring, ring_case_name, simply_supported_beam
 from bondframe.verify.plotting import plot_error_against_time
 from bondframe.verify.ring import roark_thin_ring
@@ -124,12 +125,21 @@ def _ring_rows(report, quick):
                    "ΔD_v": (u[ids["top"], 1] - u[ids["bottom"], 1],
                             static.displacements[ids["top"], 1] - static.displacements[ids["bottom"], 1])}
         roark = roark_thin_ring(load, 0.051, 0.5e-3, 200e9)
+        with stopwatch() as elapsed:
+            nonlinear = solve_corotational(frame, ring_case_name(load), increments=5).displacements
+            corotational_seconds = elapsed()
+        corotational = (nonlinear[ids["right"], 0] - nonlinear[ids["left"], 0],
+                        nonlinear[ids["top"], 1] - nonlinear[ids["bottom"], 1])
         case = f"S6 ring, {n} particles, W = {load:g} N"
-        for (name, (dem, linear)), thin in zip(changes.items(), roark):
+        for (name, (dem, linear)), thin, exact in zip(changes.items(), roark, corotational):
             small = load <= 0.01
             report.rows.append(Row(case, name, dem, linear, seconds, tolerance=TOLERANCE if small else None, unit="m",
                                    reference_source="bondframe linear static",
                                    remark=f"{steps} steps" + ("" if small else "; geometric nonlinearity ∝ W")))
+            report.rows.append(Row(case, name, dem, exact, seconds, tolerance=TOLERANCE, unit="m",
+                                   reference_source="corotational Timoshenko static solve (bondframe.corotational)",
+                                   remark=f"corotational vs linear {exact / linear - 1:+.2e}, "
+                                          f"{corotational_seconds:.2f} s"))
             report.rows.append(Row(case, name, dem, thin, 0.0, unit="m", reference_source="Roark thin ring",
                                    remark=f"linear static vs Roark {linear / thin - 1:+.2e}"))
 

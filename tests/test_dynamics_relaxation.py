@@ -46,3 +46,18 @@ def test_frame_with_prescribed_displacement_is_rejected():
     frame.prescribe(2, "uz", 1e-3)
     with pytest.raises(ValueError, match="prescribed non-zero displacements"):
         frame_to_state(frame)
+
+
+def test_ring_dem_matches_the_corotational_static_solve_at_one_newton():
+    """Two independent geometrically nonlinear models of the pinched ring agree (issue: < 0.1 % at W = 1 N)."""
+    from bondframe.corotational import solve_corotational
+
+    frame, ids = ring(16, loads=(1.0,))
+    u, _, static, _, _ = relax_frame(frame, ring_case_name(1.0))
+    reference = solve_corotational(frame, ring_case_name(1.0), increments=5).displacements
+    for axis, (a, b) in ((0, ("right", "left")), (1, ("top", "bottom"))):
+        dem = u[ids[a], axis] - u[ids[b], axis]
+        exact = reference[ids[a], axis] - reference[ids[b], axis]
+        linear = static.displacements[ids[a], axis] - static.displacements[ids[b], axis]
+        assert dem == pytest.approx(exact, rel=1e-3)
+        assert abs(exact / linear - 1) > 5e-3   # the nonlinearity is well above the agreement

@@ -19,6 +19,7 @@ from .dofs import DOF_NAMES, GRID_DOFS, MODE_NAMES, PLANAR_DOFS, PLANE_NAMES, de
 from .linear_solvers import (DIRECT_SOLVER_LIMIT, DirectSolver, IterativeSolver, SingularStiffnessError, jacobi_scaling,
                              scale_symmetrically)
 from .section import circular_section, resolve_shear_factor
+from .validation import one_value_per_item
 from .section import shear_modulus as isotropic_shear_modulus
 
 DEFAULT_CASE = "default"
@@ -33,15 +34,7 @@ class ConditioningWarning(UserWarning):
 
 
 def _per_bond(name, value, m, positive=True):
-    array = np.asarray(value, float)
-    if array.ndim == 0:
-        array = np.full(m, float(array))
-    if array.shape != (m,):
-        raise ValueError(f"{name} must be a scalar or have one value per bond ({m},), got shape {array.shape}")
-    bad = np.flatnonzero(~np.isfinite(array) | ((array <= 0) if positive else False))
-    if bad.size:
-        raise ValueError(f"{name} of bond {bad[0]} is {array[bad[0]]!r}: it must be finite" + (" and > 0" if positive else ""))
-    return array
+    return one_value_per_item(name, value, m, "bond", positive)
 
 
 class Frame:

@@ -10,6 +10,8 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from bondframe.validation import one_value_per_item
+
 #: Break modes stored in ``State.bond_break_mode`` (0 = intact).
 BREAK_MODES = {0: "intact", 1: "tension", 2: "compression", 3: "shear"}
 
@@ -129,16 +131,7 @@ class State:
 
 def per_particle(name, value, n, positive=True):
     """A scalar or (n,) array → (n,) float array; non-finite (or ≤ 0) values name the particle."""
-    array = np.asarray(value, float)
-    if array.ndim == 0:
-        array = np.full(n, float(array))
-    if array.shape != (n,):
-        raise ValueError(f"{name} must be a scalar or have one value per particle ({n},), got {array.shape}")
-    bad = np.flatnonzero(~np.isfinite(array) | ((array <= 0) if positive else False))
-    if bad.size:
-        rule = "finite and > 0" if positive else "finite"
-        raise ValueError(f"{name} of particle {bad[0]} is {array[bad[0]]!r}: it must be {rule}")
-    return array.copy()
+    return one_value_per_item(name, value, n, "particle", positive)
 
 
 def _check_finite(name, array):

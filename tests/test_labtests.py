@@ -244,3 +244,43 @@ def test_faster_impacts_break_more_bonds(tmp_path):
 def test_presets_build():
     for name in PRESETS:
         assert preset(name).shape in ("cylinder", "prism", "disc")
+
+
+# ----------------------------------------------------------------------------- docs and examples
+def _blocks(language):
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "tutorial.md").read_text()
+    return re.findall(rf"```{language}\n(.*?)```", text, flags=re.S)
+
+
+def test_tutorial_python_snippet_runs_and_its_scene_file_loads(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    namespace = {}
+    for block in _blocks("python"):
+        exec(compile(block, "docs/tutorial.md", "exec"), namespace)
+    assert namespace["summary"]["compressive_strength_pa"] > 0 and (tmp_path / "runs/tiny/stress_strain.png").exists()
+    (tmp_path / "my_concrete.toml").write_text(_blocks("toml")[0])
+    p = load_scene_file(tmp_path / "my_concrete.toml")
+    assert (p.diameter_m, p.bond_tensile_strength_pa, p.seed) == (0.05, 45e6, 7)
+
+
+def _example(name):
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "examples" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(f"example_{name}", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_examples_run_on_small_specimens(tmp_path):
+    summary = _example("uniaxial_reference").main(tmp_path / "u", seed=1, preset_name="tiny", progress=False,
+                                                   strain_rate_per_s=RATE)
+    assert (tmp_path / "u" / "slices_peak.png").exists() and summary["secant_modulus_0.4_pa"] > 0
+    rows = _example("impact").main(tmp_path / "i", speeds=(10.0,), seed=1, diameter_m=0.03, height_m=0.01,
+                                   sphere_radius_m=0.005, duration_s=3e-5)
+    assert rows[0]["broken_bonds"] > 0 and (tmp_path / "i" / "impact.png").exists()

@@ -1,0 +1,31 @@
+"""Brazilian splitting of a concrete disc (SPEC 4.5): f_ct,sp = 2 P_max/(π D t) and the crack pattern.
+
+The disc (default preset ``disc_small``: D = 50 mm, t = 25 mm, SPEC 4.2 materials) is
+compressed across its diameter between friction platens; the picture ``crack_pattern.png``
+shows every broken bond on the disc face, coloured by break mode.
+
+    python examples/brazilian.py [OUT] [--preset disc] [--seed N]
+"""
+import argparse
+
+from dynamics.cli import format_summary
+from dynamics.labtests.brazilian import crack_pattern_plot, run_brazilian
+from dynamics.plots import platen_test_figures
+from dynamics.scene import build_specimen, preset
+
+
+def main(out="brazilian", seed=0, preset_name="disc_small", progress=True, **overrides):
+    """Run the splitting test and draw its figures; returns the summary dict."""
+    summary = run_brazilian(build_specimen(preset(preset_name, seed=seed, **overrides)), out, progress=progress)
+    platen_test_figures(out)
+    crack_pattern_plot(out)
+    return summary
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("out", nargs="?", default="brazilian")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--preset", default="disc_small")
+    args = parser.parse_args()
+    print(format_summary(main(args.out, args.seed, args.preset)))

@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-DOCUMENTS = ["README.md", "docs/user_guide.md"]
+DOCUMENTS = ["README.md", "docs/user_guide.md", "docs/dynamics.md"]
 
 
 def python_blocks(path):

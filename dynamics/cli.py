@@ -77,6 +77,19 @@ def parameters_from_args(args):
     return preset(args.preset, **overrides)
 
 
+def example_arguments(description, default_out, default_preset, argv=None):
+    """The command line of the example scripts: ``[OUT] [--seed N] [--preset NAME]``."""
+    import argparse
+
+    parser = argparse.ArgumentParser(description=description, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("out", nargs="?", default=default_out)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--preset", default=default_preset, choices=sorted(PRESETS))
+    parser.add_argument("--speeds", type=float, nargs="+", default=[5.0, 10.0, 20.0, 40.0],
+                        help="impact speeds [m/s] (impact example only)")
+    return parser.parse_args(argv)
+
+
 def _fail(message):
     print(f"error: {message}", file=sys.stderr)
     return 2

@@ -6,9 +6,7 @@ shows every broken bond on the disc face, coloured by break mode.
 
     python examples/brazilian.py [OUT] [--preset disc] [--seed N]
 """
-import argparse
-
-from dynamics.cli import format_summary
+from dynamics.cli import example_arguments, format_summary
 from dynamics.labtests.brazilian import crack_pattern_plot, run_brazilian
 from dynamics.plots import platen_test_figures
 from dynamics.scene import build_specimen, preset
@@ -23,9 +21,5 @@ def main(out="brazilian", seed=0, preset_name="disc_small", progress=True, **ove
 
 
 if __name__ == "__main__":
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("out", nargs="?", default="brazilian")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--preset", default="disc_small")
-    args = parser.parse_args()
+    args = example_arguments(__doc__, "brazilian", "disc_small")
     print(format_summary(main(args.out, args.seed, args.preset)))

@@ -7,8 +7,7 @@ impact seen from above.
 
     python examples/impact.py [OUT] [--speeds 5 10 20 40] [--seed N]
 """
-import argparse
-
+from dynamics.cli import example_arguments
 from dynamics.labtests.impact import impact_figure, impact_series
 from dynamics.scene import preset
 
@@ -22,12 +21,8 @@ def main(out="impact", speeds=(5.0, 10.0, 20.0, 40.0), seed=0, preset_name="impa
 
 
 if __name__ == "__main__":
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("out", nargs="?", default="impact")
-    parser.add_argument("--speeds", type=float, nargs="+", default=[5.0, 10.0, 20.0, 40.0])
-    parser.add_argument("--seed", type=int, default=0)
-    args = parser.parse_args()
-    for row in main(args.out, args.speeds, args.seed):
+    args = example_arguments(__doc__, "impact", "impact_disc")
+    for row in main(args.out, args.speeds, args.seed, args.preset):
         print(f"v = {row['speed_m_s']:5.1f} m/s: {row['broken_bonds']} broken bonds "
               f"({100 * row['broken_fraction']:.1f} %), {row['fragments']} fragments, "
               f"{row['single_particles']} loose particles")

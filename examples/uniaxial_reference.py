@@ -11,10 +11,7 @@ The same as ``bondframe uniaxial --preset reference --seed N --out OUT``.
 Run time: see benchmarks/uniaxial_reference.py (tens of minutes on a 2-core machine for the
 reference preset; about two minutes for ``--preset small``).
 """
-import argparse
-import sys
-
-from dynamics.cli import format_summary
+from dynamics.cli import example_arguments, format_summary
 from dynamics.labtests.uniaxial import run_platen_test
 from dynamics.plots import platen_test_figures
 from dynamics.scene import build_specimen, make_packing, preset
@@ -30,10 +27,5 @@ def main(out="uniaxial_reference", seed=0, preset_name="reference", progress=Tru
 
 
 if __name__ == "__main__":
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("out", nargs="?", default="uniaxial_reference")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--preset", default="reference")
-    args = parser.parse_args()
+    args = example_arguments(__doc__, "uniaxial_reference", "reference")
     print(format_summary(main(args.out, args.seed, args.preset)))
-    sys.exit(0)

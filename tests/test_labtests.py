@@ -198,6 +198,31 @@ def test_cli_runs_the_uniaxial_test_and_rejects_unknown_scene_keys(tmp_path, cap
     assert main(["uniaxial", "--out", str(tmp_path / "nothing"), "--resume", "--no-progress"]) == 2
 
 
+def test_ctrl_c_leaves_a_checkpoint_and_resume_finishes_the_same_test(sweep, tmp_path, monkeypatch, capsys):
+    from bondframe.cli import main
+    from dynamics.labtests import uniaxial
+
+    original = uniaxial.DescendingBranchStop.__call__
+
+    def interrupt_once(self, engine):
+        if engine.state.step == 1003 and not getattr(self, "interrupted", False):
+            self.interrupted = True
+            raise KeyboardInterrupt
+        return original(self, engine)
+
+    monkeypatch.setattr(uniaxial.DescendingBranchStop, "__call__", interrupt_once)
+    command = ["uniaxial", "--preset", "tiny", "--seed", "1", "--out", str(tmp_path), "--no-progress", "--serial",
+               "--no-plots", "--set", f"strain_rate_per_s={RATE}"]
+    assert main(command) == 130
+    assert "--resume" in capsys.readouterr().err and (tmp_path / "checkpoint.npz").exists()
+    assert read_series(tmp_path)["step"][-1] == 1000
+    monkeypatch.setattr(uniaxial.DescendingBranchStop, "__call__", original)
+    assert main(command + ["--resume"]) == 0
+    resumed, full = json.loads((tmp_path / "summary.json").read_text()), sweep()
+    for key in ("compressive_strength_pa", "secant_modulus_0.4_pa", "broken_fraction_at_end", "steps"):
+        assert resumed[key] == full[key], key
+
+
 # ----------------------------------------------------------------------------- other tests
 def test_brazilian_splitting_strength_from_the_peak_force(tmp_path):
     assert splitting_strength(1000.0, 0.1, 0.05) == pytest.approx(2000.0 / (np.pi * 0.005))

@@ -188,6 +188,11 @@ def platen_test_figures(out_dir) -> list:
         pairs = np.concatenate([state.bonds[intact], contacts.reshape(-1, 2)])
         paths.append(plot_rose_diagrams(bond_directions(positions, pairs), out / "roses_peak.png",
                                         title="intact bonds and load-carrying contacts at the peak"))
+    for chosen in sorted(out.glob("bonds_strain_*.npz")):          # --snapshot-strains levels
+        level = chosen.stem[len("bonds_strain_"):]
+        with np.load(chosen) as data:
+            paths.append(slice_plot(data["positions"], state.radii, state.bonds, data["bond_intact"],
+                                    data["bond_break_mode"], out / f"slices_strain_{level}.png", f"at ε = {level}"))
     paths.append(slice_plot(state.positions, state.radii, state.bonds, state.bond_intact, state.bond_break_mode,
                             out / "slices_end.png", f"at the end (ε = {1e3 * summary['final_strain']:.2f} ‰)"))
     return paths

@@ -184,8 +184,9 @@ def test_cli_runs_the_uniaxial_test_and_rejects_unknown_scene_keys(tmp_path, cap
 
     out = tmp_path / "run"
     code = main(["uniaxial", "--preset", "tiny", "--seed", "1", "--out", str(out), "--no-progress",
-                 "--set", f"strain_rate_per_s={RATE}", "--serial"])
+                 "--set", f"strain_rate_per_s={RATE}", "--serial", "--snapshot-strains", "0.0005"])
     assert code == 0
+    assert (out / "snapshot_strain_0.00050.vtu").exists() and (out / "slices_strain_0.00050.png").exists()
     summary = json.loads((out / "summary.json").read_text())
     assert summary["seed"] == 1 and summary["inputs"]["strain_rate_per_s"] == RATE
     for name in ("stress_strain.png", "broken_bonds.png", "modulus_poisson.png", "slices_peak.png",

@@ -229,6 +229,8 @@ def run_platen_test(specimen, out_dir, *, strain_per_sample=1e-5, checkpoint_eve
 
     def snapshot(current, level):
         write_vtu(out / f"snapshot_strain_{level:.5f}.vtu", current)
+        np.savez_compressed(out / f"bonds_strain_{level:.5f}.npz", positions=current.positions,
+                            bond_intact=current.bond_intact, bond_break_mode=current.bond_break_mode)
 
     bar = None
     if progress:

@@ -220,10 +220,11 @@ def run_platen_test(specimen, out_dir, *, strain_per_sample=1e-5, checkpoint_eve
         pairs = choose_radial_pairs(state.positions, state.radii, state.positions[:, :2].mean(axis=0))
         rig = PlatenRig(state, p, bottom, top, contacts, height, pairs, mean_pair_distance(state.positions, pairs))
         run_file.write_text(json.dumps({"label": label, "parameters": p.as_dict(), "fabric": fabric,
-                                        "layout": rig.layout(), "initial_bonds": int(state.n_bonds)}, indent=1))
+                                        "layout": rig.layout(), "initial_bonds": int(state.n_bonds),
+                                        "sample_every": sample_interval(p, strain_per_sample)}, indent=1))
         write_vtu(out / "snapshot_start.vtu", state)
         np.savez_compressed(out / "initial_fabric.npz", positions=state.positions, bonds=state.bonds)
-    every = sample_interval(p, strain_per_sample)
+    every = (saved.get("sample_every") if resume else None) or sample_interval(p, strain_per_sample)
     output = RunOutput(out, rig.quantities(), series_every=every, checkpoint_every=checkpoint_every, bonds=bonds)
     peak = _resume_peak(out) if resume else None
 

@@ -133,8 +133,8 @@ def run_bondframe(nodes_per_edge, diagonals, repeats, solver, rtol):
     }
 
 
-def run_opensees(nodes_per_edge, diagonals):
-    """The same lattice in OpenSeesPy: ElasticTimoshenkoBeam, RCM numbering, BandSPD."""
+def run_opensees(nodes_per_edge, diagonals, system="BandSPD"):
+    """The same lattice in OpenSeesPy: ElasticTimoshenkoBeam, RCM numbering, ``system`` (BandSPD)."""
     import openseespy.opensees as ops
 
     from bondframe.element import bond_frames
@@ -168,7 +168,7 @@ def run_opensees(nodes_per_edge, diagonals):
         ops.load(int(tag), LATERAL_LOAD / top.size, 0.0, VERTICAL_LOAD / top.size, 0.0, 0.0, 0.0)
     ops.constraints("Plain")
     ops.numberer("RCM")
-    ops.system("BandSPD")
+    ops.system(system)
     ops.algorithm("Linear")
     ops.integrator("LoadControl", 1.0)
     ops.analysis("Static")
@@ -181,7 +181,7 @@ def run_opensees(nodes_per_edge, diagonals):
         raise RuntimeError(f"OpenSees analyze returned {code}")
     if not np.any(displacements):
         raise RuntimeError("OpenSees returned all-zero displacements (solver failure)")
-    return {"beams": int(bonds.shape[0]), "nodes_per_edge": nodes_per_edge, "system": "BandSPD",
+    return {"beams": int(bonds.shape[0]), "nodes_per_edge": nodes_per_edge, "system": system,
             "numberer": "RCM", "build_s": built - start, "analyze_s": solved - built,
             "build_and_solve_s": solved - start, "peak_memory_bytes": peak_memory_bytes(),
             "load_average_1min": [load_before, os.getloadavg()[0]],
@@ -198,9 +198,13 @@ def opensees_environment():
     return env
 
 
-def in_subprocess(arguments, env=None):
+def in_subprocess(arguments, env=None, timeout=None):
     """Run this script as a worker; its last stdout line is the JSON record."""
-    completed = subprocess.run([sys.executable, __file__, *arguments], capture_output=True, text=True, env=env)
+    try:
+        completed = subprocess.run([sys.executable, __file__, *arguments], capture_output=True, text=True,
+                                   env=env, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return {"error": f"timed out after {timeout} s"}
     if completed.returncode != 0:
         return {"error": completed.stderr.strip().splitlines()[-1:] or [f"exit {completed.returncode}"]}
     return json.loads(completed.stdout.strip().splitlines()[-1])
@@ -237,6 +241,8 @@ def main(argv=None):
     parser.add_argument("--diagonals", action="store_true", help="add both diagonals of every face")
     parser.add_argument("--opensees", type=float, nargs="*", default=None,
                         help="also solve these sizes (default: all) with OpenSeesPy, when installed")
+    parser.add_argument("--opensees-system", default="BandSPD", help="OpenSees system (BandSPD, SparseSYM, …)")
+    parser.add_argument("--opensees-timeout", type=float, default=1800.0, help="seconds before an OpenSees run is abandoned")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--solver", default="auto", choices=("auto", "direct", "iterative"))
     parser.add_argument("--rtol", type=float, default=1e-9, help="accuracy asked of Frame.solve")
@@ -252,7 +258,7 @@ def main(argv=None):
         print(json.dumps(run_bondframe(args.edge, args.diagonals, args.repeats, args.solver, args.rtol)))
         return
     if args.worker == "opensees":
-        print(json.dumps(run_opensees(args.edge, args.diagonals)))
+        print(json.dumps(run_opensees(args.edge, args.diagonals, args.opensees_system)))
         return
 
     have_opensees = importlib.util.find_spec("openseespy") is not None
@@ -275,8 +281,10 @@ def main(argv=None):
             if not have_opensees:
                 record["opensees"] = {"skipped": "openseespy is not installed"}
             else:
-                reference = in_subprocess(["--worker", "opensees", "--edge", str(edge)]
-                                          + (["--diagonals"] if args.diagonals else []), env=opensees_environment())
+                reference = in_subprocess(["--worker", "opensees", "--edge", str(edge),
+                                           "--opensees-system", args.opensees_system]
+                                          + (["--diagonals"] if args.diagonals else []),
+                                          env=opensees_environment(), timeout=args.opensees_timeout)
                 if "top_displacements" in reference and "top_displacements" in record:
                     reference["top_displacement_relative_difference"] = relative_difference(
                         record["top_displacements"], reference["top_displacements"])

@@ -118,6 +118,10 @@ class IterativeSolver:
     """
 
     name = "iterative (PCG + smoothed-aggregation AMG)"
+    #: the coarsest AMG level (solved by sparse LU) has at most this many node blocks; measured
+    #: at 1M beams: 300 gives a 4th level of 90 DOFs and 34 iterations, 1000 stops at 5,616
+    #: DOFs and 22 iterations (as at 86k and 286k beams)
+    max_coarse_nodes = 1000
 
     def __init__(self, scaled_matrix, near_null_space=None, rtol=1e-10, max_iterations=2000,
                  free=None, n_dofs=None, dofs_per_node=1, scale=None):
@@ -148,7 +152,7 @@ class IterativeSolver:
                 smooth=[("richardson", {"omega": 4.0 / 3.0})] + [("jacobi", {"omega": 4.0 / 3.0})] * 9,
                 presmoother=("gauss_seidel", {"sweep": "forward"}),
                 postsmoother=("gauss_seidel", {"sweep": "backward"}),
-                max_coarse=300, coarse_solver="splu",  # max_coarse counts node blocks
+                max_coarse=self.max_coarse_nodes, coarse_solver="splu",
             )
         self.preconditioner = self.hierarchy.aspreconditioner(cycle="V")
         self.seconds = {"setup": time.perf_counter() - start}

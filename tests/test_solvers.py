@@ -24,7 +24,7 @@ def lattice_frame(per_edge=6, planar=False):
 
 @pytest.mark.parametrize("support", ["all", "ux uy uz"])
 def test_direct_and_iterative_agree_on_a_lattice(support):
-    frame = lattice_frame(per_edge=8)  # 512 nodes: more than the AMG's coarsest level takes
+    frame = lattice_frame(per_edge=11)  # 1331 nodes: more than the AMG's coarsest level takes
     height = frame.nodes[:, 2]
     frame.fix(np.flatnonzero(height == 0), support)  # "ux uy uz": free rotations, partial node blocks
     top = np.flatnonzero(height == height.max())
@@ -43,7 +43,7 @@ def test_direct_and_iterative_agree_on_a_lattice(support):
 
 
 def test_iterative_solver_on_a_planar_frame_uses_three_dof_blocks():
-    frame = lattice_frame(per_edge=20, planar=True)
+    frame = lattice_frame(per_edge=34, planar=True)
     frame.fix(np.flatnonzero(frame.nodes[:, 1] == 0), "all")
     frame.load(np.flatnonzero(frame.nodes[:, 1] == frame.nodes[:, 1].max()), force=(1.0, -2.0, 0.0))
     direct = frame.solve(solver="direct")

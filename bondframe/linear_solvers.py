@@ -118,10 +118,11 @@ class IterativeSolver:
     """
 
     name = "iterative (PCG + smoothed-aggregation AMG)"
-    #: the coarsest AMG level (solved by sparse LU) has at most this many node blocks; measured
-    #: at 1M beams: 300 gives a 4th level of 90 DOFs and 34 iterations, 1000 stops at 5,616
-    #: DOFs and 22 iterations (as at 86k and 286k beams)
-    max_coarse_nodes = 1000
+    #: the coarsest AMG level (solved by sparse LU) has at most max(this, nodes/300) node blocks.
+    #: Measured on the 3D lattice: a fixed 300 gives, at 1M beams, a 4th level of 90 DOFs (15
+    #: huge aggregates) and 34 iterations instead of 22; a fixed 1000 makes the LU of a 5.6k-DOF
+    #: coarse level dominate at 23k beams (2.2 s instead of 0.3 s).
+    max_coarse_nodes = 300
 
     def __init__(self, scaled_matrix, near_null_space=None, rtol=1e-10, max_iterations=2000,
                  free=None, n_dofs=None, dofs_per_node=1, scale=None):
@@ -152,7 +153,8 @@ class IterativeSolver:
                 smooth=[("richardson", {"omega": 4.0 / 3.0})] + [("jacobi", {"omega": 4.0 / 3.0})] * 9,
                 presmoother=("gauss_seidel", {"sweep": "forward"}),
                 postsmoother=("gauss_seidel", {"sweep": "backward"}),
-                max_coarse=self.max_coarse_nodes, coarse_solver="splu",
+                max_coarse=max(self.max_coarse_nodes, self.size // (300 * dofs_per_node)),
+                coarse_solver="splu",
             )
         self.preconditioner = self.hierarchy.aspreconditioner(cycle="V")
         self.seconds = {"setup": time.perf_counter() - start}

@@ -9,6 +9,14 @@ packing instead of the lattice. Each thread count runs ``--repeats`` batches of 
 steps on the same scene; medians (and the fastest repeat, less sensitive to other jobs on a
 shared machine) are reported with the time split by component.
 Usage: python benchmarks/dynamic_throughput.py [--particles 20000] [--steps 100] [--repeats 3]
+       [--lammps [--lammps-steps 500]]
+
+``--lammps`` also runs the LAMMPS BPM comparison kit of ``../shared/peers/lammps`` (same specimen:
+its packing generator, bond_style bpm/rotational, granular Hertz–Mindlin, two plates at 0.1 m/s,
+Δt = 1e-7 s) on 1 MPI rank and, when ``mpirun`` is found, on 2 — and then runs this engine on
+exactly that packing, so both figures come from one invocation on one machine. Needs
+``pip install lammps mpich`` (benchmark only, never a dependency of the project); skipped
+cleanly when they are missing.
 """
 from __future__ import annotations
 
@@ -16,7 +24,12 @@ import argparse
 import json
 import os
 import platform
+import re
+import shutil
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -86,6 +99,50 @@ def measure(engine, steps, repeats):
     return total, float(np.min(totals)), split
 
 
+KIT = Path(__file__).resolve().parents[1].parent / "shared" / "peers" / "lammps"
+
+
+def lammps_comparison(kit, steps, work):
+    """Generate the kit's packing in ``work`` (cached) and time LAMMPS on 1 and 2 ranks → dict."""
+    try:
+        import lammps
+    except ImportError:
+        return {"status": "lammps not installed (pip install lammps mpich): comparison skipped"}
+    if not (kit / "in.compress.lmp").exists():
+        return {"status": f"comparison kit not found at {kit}: skipped"}
+    work.mkdir(parents=True, exist_ok=True)
+    for name in ("gen_packing.py", "in.compress.lmp"):
+        shutil.copy(kit / name, work / name)
+    if not (work / "specimen.data").exists():
+        subprocess.run([sys.executable, "gen_packing.py"], cwd=work, check=True, capture_output=True)
+    executable = Path(lammps.__file__).parent / "lmp"
+    environment = dict(os.environ, LD_LIBRARY_PATH=os.pathsep.join(
+        [str(Path(sys.prefix) / "lib"), os.environ.get("LD_LIBRARY_PATH", "")]))
+    out = {"status": "ran", "kit": str(kit), "steps": steps, "runs": []}
+    mpirun = shutil.which("mpirun", path=str(Path(sys.prefix) / "bin")) or shutil.which("mpirun")
+    for ranks in (1, 2):
+        command = [str(executable), "-in", "in.compress.lmp", "-var", "nsteps", str(steps), "-log", f"log.{ranks}"]
+        if ranks > 1:
+            if mpirun is None:
+                out["runs"].append({"ranks": ranks, "status": "mpirun not found: skipped"})
+                continue
+            command = [mpirun, "-np", str(ranks)] + command
+        done = subprocess.run(command, cwd=work, env=environment, capture_output=True, text=True)
+        match = re.search(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", done.stdout)
+        if done.returncode or not match:
+            out["runs"].append({"ranks": ranks, "status": f"failed (exit {done.returncode})",
+                                "tail": (done.stdout + done.stderr)[-600:]})
+            continue
+        seconds = float(match.group(1))
+        out["runs"].append({"ranks": ranks, "seconds_per_step": seconds / steps, "atoms": int(match.group(4))})
+    bonds = np.loadtxt(work / "bonds.txt", dtype=np.int64, ndmin=2)
+    out["bonds"] = len(bonds)
+    for run in out["runs"]:
+        if "seconds_per_step" in run:
+            run["bond_updates_per_s"] = len(bonds) / run["seconds_per_step"]
+    return out
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--particles", type=int, default=20000)
@@ -93,8 +150,15 @@ def main():
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--packing", default=None)
+    parser.add_argument("--lammps", action="store_true", help="compare with LAMMPS BPM on the kit's packing")
+    parser.add_argument("--lammps-steps", type=int, default=500)
+    parser.add_argument("--lammps-work", default="out/lammps_kit", help="folder for the kit's generated packing")
     args = parser.parse_args()
-    if args.packing:
+    lammps = lammps_comparison(KIT, args.lammps_steps, Path(args.lammps_work)) if args.lammps else None
+    if lammps and lammps["status"] == "ran":
+        specimen = np.loadtxt(Path(args.lammps_work) / "packing.txt")
+        positions, radii, source = specimen[:, :3], specimen[:, 3], "LAMMPS kit packing (gen_packing.py)"
+    elif args.packing:
         from dynamics.packing import Packing
         packing = Packing.load(args.packing)
         positions, radii, source = packing.positions, packing.radii, f"packing {args.packing}"
@@ -128,11 +192,12 @@ def main():
     runs = {run["threads"]: run for run in out["runs"]}
     if 1 in runs and 2 in runs:
         out["speed_up_2_threads"] = runs[1]["seconds_per_step"] / runs[2]["seconds_per_step"]
-    try:
-        import lammps  # noqa: F401
-        out["lammps"] = "importable, comparison not implemented"
-    except ImportError:
-        out["lammps"] = "not installed: comparison skipped"
+    out["lammps"] = lammps if lammps is not None else "not requested (--lammps)"
+    if lammps and lammps["status"] == "ran":
+        ours = {run["threads"]: run["seconds_per_step"] for run in out["runs"]}
+        for run in lammps["runs"]:
+            if "seconds_per_step" in run and run["ranks"] in ours:
+                run["lammps_over_bondframe_time_ratio"] = run["seconds_per_step"] / ours[run["ranks"]]
     out["machine"]["load_average_after"] = os.getloadavg()
     print(json.dumps(out, indent=2))
 

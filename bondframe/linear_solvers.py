@@ -145,8 +145,9 @@ class IterativeSolver:
         B = np.zeros((self.size, 1 if near_null_space is None else near_null_space.shape[1]))
         B[self.free] = 1.0 if near_null_space is None else near_null_space
         with threadpool_limits(limits=BLAS_THREADS):
-            # S has a unit diagonal, so Richardson smoothing of the first prolongator is the
-            # Jacobi one; ρ(S) is given (pyamg reads A.rho) from a short seeded Lanczos run.
+            # the Jacobi-scaled S has a unit diagonal, so Richardson smoothing of the first
+            # prolongator is the Jacobi one; ρ(S) is given (pyamg reads A.rho) from a short
+            # seeded Lanczos run instead of pyamg's Arnoldi on two scaled copies of S.
             self.matrix.rho = largest_eigenvalue_estimate(self.matrix)
             self.hierarchy = pyamg.smoothed_aggregation_solver(
                 self.matrix, B=B, symmetry="symmetric", improve_candidates=None,

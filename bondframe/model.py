@@ -293,8 +293,10 @@ class Frame:
         constrained = np.flatnonzero(fixed)
         K_csr = K.tocsr()
         K_total = K_csr + sp.diags(springs) if springs.any() else K_csr
-        K_ff = K_total[free][:, free]
-        rhs = loads[free] - (K_total[free][:, constrained] @ prescribed[constrained])[:, None]
+        free_rows = K_total[free]
+        K_ff = free_rows[:, free]
+        rhs = loads[free] - (free_rows[:, constrained] @ prescribed[constrained])[:, None]
+        del free_rows
 
         start = time.perf_counter()
         try:
@@ -332,7 +334,9 @@ class Frame:
                 f"{np.log10(condition):.0f} of 16 digits may be lost, more than rtol={rtol:g} allows",
                 ConditioningWarning, stacklevel=2)
 
-        matrix_norm = abs(K_ff).sum(axis=1).max() if K_ff.shape[0] else 0.0  # ‖K‖∞
+        K_ff = sp.csr_matrix(K_ff)
+        row_sums = np.add.reduceat(np.abs(K_ff.data), K_ff.indptr[:-1]) if K_ff.nnz else np.zeros(1)
+        matrix_norm = float(row_sums.max()) if K_ff.shape[0] else 0.0  # ‖K‖∞ (no rows are empty)
         results = {}
         for j, case in enumerate(cases):
             start = time.perf_counter()
@@ -381,15 +385,14 @@ class Frame:
             at_supports = modes[mask]
             # rigid modes relevant in the reduced DOF set
             relevant = np.flatnonzero(np.abs(modes).max(axis=0) > 0)
-            basis = modes[:, relevant]
-            norm = np.linalg.norm(basis, axis=0)
-            basis = basis / norm
+            norm = np.linalg.norm(modes[:, relevant], axis=0)
             at_supports = at_supports[:, relevant] / norm
             # rank of the rigid modes as seen by the supports
             if at_supports.shape[0] == 0:
                 free_modes = np.eye(len(relevant))
             else:
-                _, s, vt = np.linalg.svd(at_supports, full_matrices=True)
+                # the full V is needed only when there are fewer support rows than modes
+                _, s, vt = np.linalg.svd(at_supports, full_matrices=at_supports.shape[0] < at_supports.shape[1])
                 rank = int(np.sum(s > 1e-9 * max(s.max(), 1e-300)))
                 free_modes = vt[rank:]
             if free_modes.shape[0] == 0:

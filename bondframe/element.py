@@ -39,34 +39,29 @@ def bond_local_stiffness(
     m = L.shape[0]
     K = np.zeros((m, 12, 12))
 
+    def put(i, j, value):  # symmetric entry
+        K[:, i, j] = value
+        K[:, j, i] = value
+
     axial = E * A / L
     torsion = G * J / L
-    K[:, 0, 0] = K[:, 6, 6] = axial
-    K[:, 0, 6] = -axial
-    K[:, 3, 3] = K[:, 9, 9] = torsion
-    K[:, 3, 9] = -torsion
+    put(0, 0, axial), put(6, 6, axial), put(0, 6, -axial)
+    put(3, 3, torsion), put(9, 9, torsion), put(3, 9, -torsion)
 
     # bending in x–y: d_y (1, 7) with θ_z (5, 11)
     phi_z = shear_parameter(E, Iz, fs, G, A, L)
     c = E * Iz / (1.0 + phi_z)
-    K[:, 1, 1] = K[:, 7, 7] = 12 * c / L**3
-    K[:, 1, 7] = -12 * c / L**3
-    K[:, 1, 5] = K[:, 1, 11] = 6 * c / L**2
-    K[:, 5, 7] = K[:, 7, 11] = -6 * c / L**2
-    K[:, 5, 5] = K[:, 11, 11] = (4 + phi_z) * c / L
-    K[:, 5, 11] = (2 - phi_z) * c / L
+    put(1, 1, 12 * c / L**3), put(7, 7, 12 * c / L**3), put(1, 7, -12 * c / L**3)
+    put(1, 5, 6 * c / L**2), put(1, 11, 6 * c / L**2), put(5, 7, -6 * c / L**2), put(7, 11, -6 * c / L**2)
+    put(5, 5, (4 + phi_z) * c / L), put(11, 11, (4 + phi_z) * c / L), put(5, 11, (2 - phi_z) * c / L)
 
     # bending in x–z: d_z (2, 8) with θ_y (4, 10), coupling signs flipped
     phi_y = shear_parameter(E, Iy, fs, G, A, L)
     c = E * Iy / (1.0 + phi_y)
-    K[:, 2, 2] = K[:, 8, 8] = 12 * c / L**3
-    K[:, 2, 8] = -12 * c / L**3
-    K[:, 2, 4] = K[:, 2, 10] = -6 * c / L**2
-    K[:, 4, 8] = K[:, 8, 10] = 6 * c / L**2
-    K[:, 4, 4] = K[:, 10, 10] = (4 + phi_y) * c / L
-    K[:, 4, 10] = (2 - phi_y) * c / L
-
-    return K + np.transpose(np.triu(K, 1), (0, 2, 1))  # mirror the upper triangle
+    put(2, 2, 12 * c / L**3), put(8, 8, 12 * c / L**3), put(2, 8, -12 * c / L**3)
+    put(2, 4, -6 * c / L**2), put(2, 10, -6 * c / L**2), put(4, 8, 6 * c / L**2), put(8, 10, 6 * c / L**2)
+    put(4, 4, (4 + phi_y) * c / L), put(10, 10, (4 + phi_y) * c / L), put(4, 10, (2 - phi_y) * c / L)
+    return K
 
 
 def circular_bond_stiffness(length, radius, youngs_modulus, poisson_ratio, shear_factor=10.0 / 9.0):
@@ -100,9 +95,10 @@ def bond_frames(start, end):
 def rotate_to_global(local_matrices, frames):
     """Tᵀ K T for T = blockdiag(γ, γ, γ, γ): (m, 12, 12) global element matrices."""
     m = local_matrices.shape[0]
-    blocks = local_matrices.reshape(m, 4, 3, 4, 3)
-    rotated = np.einsum("mri,marbs,msj->maibj", frames, blocks, frames, optimize=True)
-    return rotated.reshape(m, 12, 12)
+    blocks = local_matrices.reshape(m, 4, 3, 4, 3).transpose(0, 1, 3, 2, 4)   # (m, 4, 4, 3, 3) node blocks
+    gamma = frames[:, None, None]
+    rotated = np.swapaxes(gamma, -1, -2) @ blocks @ gamma                     # γᵀ K_ab γ
+    return rotated.transpose(0, 1, 3, 2, 4).reshape(m, 12, 12)
 
 
 def to_local(global_vectors, frames):

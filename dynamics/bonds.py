@@ -121,6 +121,20 @@ def attach_bonds(state: State, pairs, youngs_modulus, poisson_ratio, *, radius=N
     return state
 
 
+def failure_coefficients(radii, strengths):
+    """(m, 6) constants of the three failure ratios (SPEC 1), so the kernel multiplies instead of dividing:
+
+    σ_T/σ_T,max = F_βx c₀ + M c₁,  σ_C/σ_C,max = M c₃ − F_βx c₂,  τ/τ_max = |M_αx| c₄ + V c₅,
+    c₀ = 1/(A σ_T), c₁ = r/(I σ_T), c₂ = 1/(A σ_C), c₃ = r/(I σ_C), c₄ = r/(2 I τ), c₅ = 4/(3 A τ),
+    with M the larger end bending moment and V the shear force; an infinite strength gives 0.
+    """
+    r = np.asarray(radii, float)
+    area, inertia = np.pi * r**2, np.pi * r**4 / 4.0
+    tensile, compressive, shear = (np.asarray(strengths, float)[:, k] for k in range(3))
+    return np.column_stack([1.0 / (area * tensile), r / (inertia * tensile), 1.0 / (area * compressive),
+                            r / (inertia * compressive), r / (2.0 * inertia * shear), 4.0 / (3.0 * area * shear)])
+
+
 def particle_bond_incidence(bonds, n_particles):
     """CSR incidence particle → (bond, end): ``(offsets (n+1,), bond_ids, ends)``, end 0 = α, 1 = β."""
     bonds = np.asarray(bonds, np.int64)
@@ -177,7 +191,7 @@ def _complete_frame(xx, xy, xz, yx, yy, yz):
 
 @njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
 def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces, terms,
-                 midpoint, breakable, strengths, radii, time, break_time, break_mode, end_loads):
+                 midpoint, breakable, failure_coefficients, time, break_time, break_mode, end_loads):
     """One bond, steps 1–5 of SPEC 3.3; returns 1 if it broke in this step."""
     i, j, length, xnx, xny, xnz = _chord(b, positions, bonds)
     xox, xoy, xoz = frames[b, 0, 0], frames[b, 0, 1], frames[b, 0, 2]
@@ -235,12 +249,12 @@ def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames
     f4 = forces[b, 4] + terms[b, 7] * du_z + terms[b, 8] * ta_y + terms[b, 9] * tb_y
     f5 = forces[b, 5] + terms[b, 3] * du_y + terms[b, 4] * ta_z + terms[b, 5] * tb_z
     return _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz,
-                        forces, frames, breakable, strengths, radii, time, break_time, break_mode, end_loads)
+                        forces, frames, breakable, failure_coefficients, time, break_time, break_mode, end_loads)
 
 
 @njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
 def _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz,
-                 forces, frames, breakable, strengths, radii, time, break_time, break_mode, end_loads):
+                 forces, frames, breakable, failure_coefficients, time, break_time, break_mode, end_loads):
     """Step 5 of SPEC 3.3 from the α-end forces f0…f5 and the current frame: store F and the
     frame, check the strengths, write the end loads; returns 1 if the bond broke."""
     # β end from equilibrium at the current length
@@ -255,15 +269,13 @@ def _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz
     frames[b, 2, 0], frames[b, 2, 1], frames[b, 2, 2] = znx, zny, znz
     broke = 0
     if breakable:
-        # SPEC 1 stresses, the same formulas as bondframe.element.bond_stresses (tests compare them)
-        r = radii[b]
-        area = np.pi * r * r
-        inertia = 0.25 * np.pi * r * r * r * r
-        axial = f6 / area
-        bending = r * max(np.sqrt(f4 * f4 + f5 * f5), np.sqrt(f10 * f10 + f11 * f11)) / inertia
-        ratio_t = (axial + bending) / strengths[b, 0]
-        ratio_c = (bending - axial) / strengths[b, 1]
-        ratio_s = (abs(f3) * r / (2.0 * inertia) + 4.0 * np.sqrt(f1 * f1 + f2 * f2) / (3.0 * area)) / strengths[b, 2]
+        # SPEC 1 stresses over the strengths, the formulas of bondframe.element.bond_stresses with
+        # the constants folded into failure_coefficients (see failure_coefficients(); tests compare)
+        bending = np.sqrt(max(f4 * f4 + f5 * f5, f10 * f10 + f11 * f11))
+        c = failure_coefficients
+        ratio_t = f6 * c[b, 0] + bending * c[b, 1]
+        ratio_c = bending * c[b, 3] - f6 * c[b, 2]
+        ratio_s = abs(f3) * c[b, 4] + np.sqrt(f1 * f1 + f2 * f2) * c[b, 5]
         if ratio_t > 1.0 or ratio_c > 1.0 or ratio_s > 1.0:
             mode = 1
             if ratio_c > ratio_t and ratio_c >= ratio_s:
@@ -307,7 +319,7 @@ def _dot(a, bx, by, bz):
 
 @njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
 def _corotated_bond(b, positions, orientations, bonds, reference_frames, reference_lengths, frames, forces,
-                    terms, breakable, strengths, radii, time, break_time, break_mode, end_loads):
+                    terms, breakable, failure_coefficients, time, break_time, break_mode, end_loads):
     """Total-deformation variant: F = K u with u measured in the corotated frame (x̂ along the
     chord, ŷ from the mean of the two ends' material ŷ); returns 1 if the bond broke."""
     i, j, length, xx, xy, xz = _chord(b, positions, bonds)
@@ -333,7 +345,7 @@ def _corotated_bond(b, positions, orientations, bonds, reference_frames, referen
     f4 = terms[b, 8] * ta_y + terms[b, 9] * tb_y
     f5 = terms[b, 4] * ta_z + terms[b, 5] * tb_z
     return _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xx, xy, xz, yx, yy, yz, zx, zy, zz,
-                        forces, frames, breakable, strengths, radii, time, break_time, break_mode, end_loads)
+                        forces, frames, breakable, failure_coefficients, time, break_time, break_mode, end_loads)
 
 
 @njit(cache=True)
@@ -370,13 +382,13 @@ def _serial_and_parallel(function):
 
 
 def _update_bonds(positions, velocities, angular_velocities, dt, bonds, intact, frames, forces, terms,
-                  midpoint, breakable, strengths, radii, time, break_time, break_mode, end_loads):
+                  midpoint, breakable, failure_coefficients, time, break_time, break_mode, end_loads):
     """Every intact bond (in parallel over bonds); returns how many broke in this step."""
     broken = 0
     for b in prange(bonds.shape[0]):
         if intact[b]:
             broke = _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces, terms,
-                                 midpoint, breakable, strengths, radii, time, break_time, break_mode, end_loads)
+                                 midpoint, breakable, failure_coefficients, time, break_time, break_mode, end_loads)
             if broke:
                 intact[b] = False
             broken += broke
@@ -384,13 +396,13 @@ def _update_bonds(positions, velocities, angular_velocities, dt, bonds, intact, 
 
 
 def _corotate_bonds(positions, orientations, bonds, intact, reference_frames, reference_lengths, frames, forces,
-                    terms, breakable, strengths, radii, time, break_time, break_mode, end_loads):
+                    terms, breakable, failure_coefficients, time, break_time, break_mode, end_loads):
     """Every intact bond by the corotational variant; returns how many broke."""
     broken = 0
     for b in prange(bonds.shape[0]):
         if intact[b]:
             broke = _corotated_bond(b, positions, orientations, bonds, reference_frames, reference_lengths, frames,
-                                    forces, terms, breakable, strengths, radii, time, break_time, break_mode,
+                                    forces, terms, breakable, failure_coefficients, time, break_time, break_mode,
                                     end_loads)
             if broke:
                 intact[b] = False
@@ -439,6 +451,7 @@ class BondForces:
         self.parallel = state.n_bonds >= PARALLEL_THRESHOLD if parallel is None else bool(parallel)
         self.offsets, self.bond_ids, self.ends = particle_bond_incidence(state.bonds, state.n_particles)
         self.end_loads = np.zeros((state.n_bonds, 9))
+        self.failure_coefficients = failure_coefficients(state.bond_radii, state.bond_strengths)
         self.break_events = []
         self._logged = state.bond_break_mode > 0   # broken before this component existed: not logged
 
@@ -450,7 +463,7 @@ class BondForces:
         scatter = _scatter_parallel if self.parallel else _scatter_serial
         broken = update(state.positions, state.velocities, state.angular_velocities, float(dt), state.bonds,
                         state.bond_intact, state.bond_frames, state.bond_forces, state.bond_stiffness_terms,
-                        self.midpoint, self.breakable, state.bond_strengths, state.bond_radii,
+                        self.midpoint, self.breakable, self.failure_coefficients,
                         float(state.time), state.bond_break_time, state.bond_break_mode, self.end_loads)
         scatter(self.offsets, self.bond_ids, self.ends, state.bond_intact, self.end_loads, forces, moments)
         if broken:
@@ -503,7 +516,7 @@ class CorotationalBondForces(BondForces):
         scatter = _scatter_parallel if self.parallel else _scatter_serial
         broken = update(state.positions, self.orientations, state.bonds, state.bond_intact, self.reference_frames,
                         self.reference_lengths, state.bond_frames, state.bond_forces, state.bond_stiffness_terms,
-                        self.breakable, state.bond_strengths, state.bond_radii, float(state.time),
+                        self.breakable, self.failure_coefficients, float(state.time),
                         state.bond_break_time, state.bond_break_mode, self.end_loads)
         scatter(self.offsets, self.bond_ids, self.ends, state.bond_intact, self.end_loads, forces, moments)
         if broken:

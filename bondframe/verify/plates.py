@@ -18,6 +18,7 @@ import numpy as np
 from ..kirchhoff import (isotropic_rigidities, navier_centre_deflection, plate_rigidity, richardson,
                          solve_morley_plate)
 from ..plates import beam_grid_plate, lattice_rigidities, load_plate, support_edges
+from .plotting import pyplot, save_figure
 from .rows import FamilyReport, Row, stopwatch
 
 INPUTS = {"width": 1.0, "thickness": 5e-3, "youngs_modulus": 20e9, "poisson_ratio": 0.3}
@@ -174,18 +175,9 @@ def run(output_dir, quick=False):
     return report
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def plot_panels(series, x, path):
     """One panel per case: |relative error| against cells (``x="size"``) or seconds (``x="seconds"``)."""
-    plt = _pyplot()
+    plt = pyplot()
     cases = list(dict.fromkeys(case for case, _ in series))
     figure, axes = plt.subplots(2, 3, figsize=(13, 7.5))
     labels = list(dict.fromkeys(label for _, label in series))
@@ -208,17 +200,12 @@ def plot_panels(series, x, path):
     legend.plot([], [], ":", color="grey", label=f"{GRID_TOLERANCE:.0%} target")
     legend.legend(loc="center", fontsize=9, frameon=False)
     legend.axis("off")
-    figure.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=110)
-    plt.close(figure)
-    return path
+    return save_figure(figure, path)
 
 
 def draw_deflection(plate, result, path, title=""):
     """Surface of the deflection w(x, y) [mm] at the grid nodes."""
-    plt = _pyplot()
+    plt = pyplot()
     ea, eb = plate.cells
     x = plate.frame.nodes[:, 0].reshape(eb + 1, ea + 1)
     y = plate.frame.nodes[:, 1].reshape(eb + 1, ea + 1)
@@ -230,9 +217,4 @@ def draw_deflection(plate, result, path, title=""):
     axes.set_ylabel("y [m]")
     axes.set_zlabel("w [mm]")
     axes.set_title(title, fontsize=9)
-    figure.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=110)
-    plt.close(figure)
-    return path
+    return save_figure(figure, path)

@@ -129,12 +129,13 @@ def solve_corotational(frame, case=DEFAULT_CASE, increments=10, tolerance=1e-12,
     factors, iterations = np.linspace(0, 1, increments + 1)[1:], []
     residual = np.inf
     for factor in factors:
+        step = np.inf  # size of the last Newton correction [m or rad]
         for iteration in range(1, max_iterations + 1):
             internal, tangent = internal_forces_and_tangent(coordinates, q.reshape(n, 3), frame.bonds,
                                                             frame.lengths, axial, bending)
             out_of_balance = factor * external - internal
             residual = np.linalg.norm(out_of_balance[free]) / (factor * reference)
-            if residual < tolerance or (iteration > 1 and step <= 1e-14 * size):
+            if residual < tolerance or step <= 1e-14 * size:
                 break
             K = assemble_node_blocks(tangent, frame.bonds, n).tocsr()[free][:, free]
             correction = spla.spsolve(K.tocsc(), out_of_balance[free])

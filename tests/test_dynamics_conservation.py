@@ -1,6 +1,5 @@
 """Energy O(Δt²), rigid rotation without bond force, momenta to round-off, breakage within
 one step (SPEC 7), at small size."""
-import numpy as np
 import pytest
 
 from dynamics.verify.breakage import EXCESS, single_bond_breakage

@@ -1,6 +1,5 @@
 """Dynamic relaxation reproduces the static branch for small loads and shows the
 geometric nonlinearity for large ones (SPEC 2.1 S2, S3, S6; 3.5; 7)."""
-import numpy as np
 import pytest
 
 from bondframe.structures import cantilever, ring, ring_case_name, simply_supported_beam

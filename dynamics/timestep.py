@@ -11,10 +11,9 @@ Central difference is stable for Δt < 2/ω_max. Estimates, from cheap to exact:
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.linalg import eigsh
 
 from bondframe import Frame
+from bondframe.modal import critical_time_step
 from bondframe.element import circular_bond_stiffness
 from bondframe.section import shear_modulus
 
@@ -88,27 +87,18 @@ def gershgorin_time_step(state) -> float:
     return float(2.0 / np.sqrt(stiffness_block_row_sums(state).max()))
 
 
-def mass_diagonal(state) -> np.ndarray:
-    """Lumped mass diagonal (6n,), node-major: m, m, m, I_p, I_p, I_p."""
-    return np.repeat(np.stack([state.masses, state.rotary_inertias], axis=1), 3, axis=1).ravel()
+def exact_time_step(state) -> float:
+    """2/ω_max [s] of the free bonded network: ``bondframe.modal.critical_time_step`` (SPEC 2, 3.2).
 
-
-def exact_time_step(state, tol=1e-10) -> float:
-    """2/ω_max [s], ω_max² the largest eigenvalue of M^{-1/2} K M^{-1/2} (K assembled by bondframe)."""
+    The intact bonds become a ``bondframe.Frame``; masses and rotary inertias are the particles'.
+    """
     intact = np.flatnonzero(state.bond_intact)
     if intact.size == 0:
         return np.inf
     frame = Frame(state.positions, state.bonds[intact], state.bond_radii[intact],
                   state.bond_youngs_modulus[intact], state.bond_poisson_ratio[intact],
                   state.bond_shear_factor[intact])
-    K, _, _ = frame.stiffness_matrix()
-    scale = sp.diags(1.0 / np.sqrt(mass_diagonal(state)))
-    A = (scale @ K.tocsr() @ scale).tocsr()
-    if A.shape[0] <= 600:
-        largest = float(np.linalg.eigvalsh(A.toarray())[-1])
-    else:
-        largest = float(eigsh(A, k=1, which="LA", tol=tol, return_eigenvectors=False)[0])
-    return float(2.0 / np.sqrt(largest))
+    return critical_time_step(frame, state.masses, state.rotary_inertias)
 
 
 def time_step_estimates(state, exact=False) -> dict:

@@ -25,6 +25,7 @@ import numpy as np
 from .bonds import attach_bonds
 from .fabric import bond_statistics, create_bonds
 from .packing import Box, Cylinder, Packing, UniformRadii, pack
+from .specimens import REFERENCE_DISPERSION
 from .state import State
 from .strengths import bond_strengths
 
@@ -129,10 +130,10 @@ def check_parameters(p: SceneParameters):
         raise ValueError(f"seed = {p.seed!r} must be an integer >= 0")
 
 
-def radii_for_mean(mean_radius_m, dispersion_factor=0.81):
-    """{radius_min_m, radius_max_m} of a uniform distribution with r_av and d_f = (r_max − r_min)/r_av."""
-    half = 0.5 * dispersion_factor * mean_radius_m
-    return {"radius_min_m": mean_radius_m - half, "radius_max_m": mean_radius_m + half}
+def radii_for_mean(mean_radius_m, dispersion_factor=REFERENCE_DISPERSION):
+    """{radius_min_m, radius_max_m} of the uniform distribution with r_av and d_f (``UniformRadii.from_mean``)."""
+    radii = UniformRadii.from_mean(mean_radius_m, dispersion_factor)
+    return {"radius_min_m": radii.minimum, "radius_max_m": radii.maximum}
 
 
 #: Named starting points (overrides of the SPEC 4.2 reference values).

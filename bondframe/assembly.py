@@ -69,12 +69,3 @@ def assemble_node_blocks(element_matrices, bonds, n_nodes):
     data = np.zeros((block_columns.size, d, d))
     _scatter_blocks(element_matrices, positions, data)
     return sp.bsr_matrix((data, block_columns, indptr), shape=(n_nodes * d, n_nodes * d))
-
-
-def element_dof_indices(bonds, dofs_per_node):
-    """Global DOF numbers (m, 2d) of each element, node-major: node·d + local DOF."""
-    bonds = np.asarray(bonds, np.int64)
-    offsets = np.arange(dofs_per_node)
-    return np.concatenate(
-        [bonds[:, :1] * dofs_per_node + offsets, bonds[:, 1:2] * dofs_per_node + offsets], axis=1
-    )

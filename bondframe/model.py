@@ -33,6 +33,18 @@ class ConditioningWarning(UserWarning):
     """The condition number threatens the digits asked for."""
 
 
+def _checked_ids(ids, count, item):
+    """An id, an id array or a boolean mask → int64 ids; a missing item is named."""
+    ids = np.atleast_1d(np.asarray(ids))
+    if ids.dtype == bool:
+        ids = np.flatnonzero(ids)
+    ids = ids.astype(np.int64).ravel()
+    bad = ids[(ids < 0) | (ids >= count)]
+    if bad.size:
+        raise ValueError(f"{item} {bad[0]} does not exist (there are {count} {item}s)")
+    return ids
+
+
 def _per_bond(name, value, m, positive=True):
     return one_value_per_item(name, value, m, "bond", positive)
 
@@ -124,24 +136,15 @@ class Frame:
         return self.bonds.shape[0]
 
     def _node_ids(self, node_ids):
-        ids = np.atleast_1d(np.asarray(node_ids))
-        if ids.dtype == bool:
-            ids = np.flatnonzero(ids)
-        ids = ids.astype(np.int64).ravel()
-        bad = ids[(ids < 0) | (ids >= self.n_nodes)]
-        if bad.size:
-            raise ValueError(f"node {bad[0]} does not exist (there are {self.n_nodes} nodes)")
-        return ids
+        return _checked_ids(node_ids, self.n_nodes, "node")
 
     def _bond_ids(self, bond_ids):
-        ids = np.atleast_1d(np.asarray(bond_ids))
-        if ids.dtype == bool:
-            ids = np.flatnonzero(ids)
-        ids = ids.astype(np.int64).ravel()
-        bad = ids[(ids < 0) | (ids >= self.n_bonds)]
-        if bad.size:
-            raise ValueError(f"bond {bad[0]} does not exist (there are {self.n_bonds} bonds)")
-        return ids
+        return _checked_ids(bond_ids, self.n_bonds, "bond")
+
+    def bond_stresses(self, bond_forces):
+        """SPEC 1 outer-fibre stresses of local end forces (m, 12) of this frame's bonds."""
+        return el.bond_stresses(bond_forces, self.radius, self.area,
+                                np.sqrt(self.second_moment_y * self.second_moment_z))
 
     def fix(self, node_ids, dofs="all"):
         """Fix the given DOFs (subset of ``"ux uy uz rx ry rz"`` or ``"all"``) at zero."""
@@ -359,8 +362,7 @@ class Frame:
             results[case] = StaticResult(
                 frame=self, case=case, displacements=full_u[:, :3], rotations=full_u[:, 3:],
                 reactions=reactions, bond_forces=forces,
-                bond_stresses=el.bond_stresses(forces, self.radius, self.area,
-                                               np.sqrt(self.second_moment_y * self.second_moment_z)),
+                bond_stresses=self.bond_stresses(forces),
                 residual=residual, backward_error=backward_error, condition_estimate=condition, active_dofs=description,
                 solver=linear.name, n_equations=int(free.size), iterations=int(getattr(linear, "iterations", 0)),
                 seconds=case_seconds)
@@ -472,8 +474,7 @@ def sum_results(results, factors):
     frame = first.frame
     return StaticResult(
         frame=frame, case=" + ".join(f"{f:g}·{c}" for c, f in factors.items()),
-        bond_stresses=el.bond_stresses(total["bond_forces"], frame.radius, frame.area,
-                                       np.sqrt(frame.second_moment_y * frame.second_moment_z)),
+        bond_stresses=frame.bond_stresses(total["bond_forces"]),
         residual=max(r.residual for r, _ in items), backward_error=max(r.backward_error for r, _ in items),
         condition_estimate=first.condition_estimate,
         active_dofs=first.active_dofs, solver=first.solver, n_equations=first.n_equations,

@@ -181,6 +181,11 @@ def test_unknown_options_are_rejected():
         frame.solve(case="snow")
     with pytest.raises(ValueError, match="node 9 does not exist"):
         frame.load(9, force=(1, 0, 0))
+    with pytest.raises(ValueError, match="bond 4 does not exist"):
+        frame.release(4, "a", "rz")
+    # a boolean mask selects nodes like their ids do
+    masked = cantilever().load(np.arange(5) == 4, force=(0, -1e3, 0)).solve()
+    assert masked.displacements[4, 1] == pytest.approx(-tip_deflection(1e3, 4.0), rel=1e-12)
 
 
 @pytest.mark.parametrize("slenderness", [0.5, 5.0, 100.0, 1e3, 1e4])

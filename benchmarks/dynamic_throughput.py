@@ -38,6 +38,7 @@ from dynamics.bonds import BondForces, attach_bonds
 from dynamics.contacts import ContactParameters, HertzMindlinContacts
 from dynamics.engine import Engine
 from dynamics.fabric import create_bonds
+from dynamics.neighbours import spatial_order
 from dynamics.state import State
 from dynamics.strengths import bond_strengths
 from dynamics.timestep import gershgorin_time_step
@@ -67,8 +68,16 @@ def lattice_specimen(particles, seed=0, gap=2.3, jitter=0.07, spacing=None):
     return positions, np.full(len(positions), radius)
 
 
-def build(positions, radii, seed=0):
-    """Engine with bonds (breakable), contacts and two platens closing at 0.1 m/s each."""
+def build(positions, radii, seed=0, spatially_ordered=True):
+    """Engine with bonds (breakable), contacts and two platens closing at 0.1 m/s each.
+
+    ``spatially_ordered`` numbers the particles cell by cell first (``spatial_order``; LAMMPS
+    does the same with its default ``atom_modify sort``), which packings from
+    ``dynamics.packing.pack`` already are.
+    """
+    if spatially_ordered:
+        order = spatial_order(positions, 2.0 * float(np.max(radii)))
+        positions, radii = positions[order], radii[order]
     state = State.from_particles(positions, radii, 2700.0, 40e9, 0.25)
     pairs, bond_radii = create_bonds(positions, radii, 1.2, 1.0)
     strengths = bond_strengths(len(pairs), 60e6, 500e6, 60e6, 0.8, 0.8, 0.8, seed=seed)

@@ -140,14 +140,18 @@ def _pair_forces(pairs, excluded, positions, velocities, angular_velocities, rad
     for p in range(pairs.shape[0]):
         a = pairs[p, 0]
         b = pairs[p, 1]
-        gx = positions[b, 0] - positions[a, 0]
-        gy = positions[b, 1] - positions[a, 1]
-        gz = positions[b, 2] - positions[a, 2]
-        distance = math.sqrt(gx * gx + gy * gy + gz * gz)
-        overlap = radii[a] + radii[b] - distance
-        if distance == 0.0 and not excluded[p] and coincident < 0:
-            coincident = p
-        if excluded[p] or overlap <= 0.0 or distance == 0.0:
+        separated = excluded[p]
+        gx = gy = gz = distance = overlap = 0.0
+        if not separated:      # bonded pairs (most candidates) skip the geometry
+            gx = positions[b, 0] - positions[a, 0]
+            gy = positions[b, 1] - positions[a, 1]
+            gz = positions[b, 2] - positions[a, 2]
+            distance = math.sqrt(gx * gx + gy * gy + gz * gz)
+            overlap = radii[a] + radii[b] - distance
+            if distance == 0.0 and coincident < 0:
+                coincident = p
+            separated = overlap <= 0.0 or distance == 0.0
+        if separated:
             if overlaps[p] != 0.0 or normal_forces[p] != 0.0 or tangential_displacement[p, 0] != 0.0 \
                     or tangential_displacement[p, 1] != 0.0 or tangential_displacement[p, 2] != 0.0:
                 overlaps[p] = 0.0

@@ -31,6 +31,31 @@ def _cell_sort(positions, cell_size, max_cells):
     return shape, start, members
 
 
+def spatial_order(positions, cell_size):
+    """Permutation (n,) listing particles cell by cell (cells of edge ≥ ``cell_size`` [m]).
+
+    Numbering particles in this order keeps neighbours close in memory, so the bond and
+    contact kernels, which gather particle data per bond or pair, hit the caches.
+    """
+    positions = np.asarray(positions, float)
+    if not (math.isfinite(cell_size) and cell_size > 0):
+        raise ValueError(f"cell_size must be a finite length > 0 in m; got {cell_size}")
+    return _cell_sort(positions, cell_size, 8 * len(positions) + 27)[2]
+
+
+@numba.njit(cache=True)
+def _moved_beyond(positions, reference, limit):
+    """True if some particle is farther than ``limit`` from its reference position (or not finite)."""
+    limit2 = limit * limit
+    for i in range(positions.shape[0]):
+        d2 = 0.0
+        for k in range(3):
+            d2 += (positions[i, k] - reference[i, k]) ** 2
+        if not d2 <= limit2:
+            return True
+    return False
+
+
 #: the 13 neighbour-cell offsets of a half shell: each pair of adjacent cells is visited once
 _HALF_SHELL = np.array([(dx, dy, dz) for dx in (-1, 0, 1) for dy in (-1, 0, 1) for dz in (-1, 0, 1)
                         if (dx, dy, dz) > (0, 0, 0)], np.int64)
@@ -123,6 +148,9 @@ class NeighbourList:
         self._reference_positions = None
         self._radii = None
         self._bonds = None
+        self._radii_source = self._bonds_source = None
+        self._excluded_key = None
+        self._excluded = np.zeros(0, bool)
 
     def invalidate(self):
         """Force a rebuild at the next ``update``."""
@@ -132,29 +160,40 @@ class NeighbourList:
         """True when the list may miss a pair: first call, changed particles/bonds, or a move > skin/2."""
         if self._reference_positions is None or positions.shape != self._reference_positions.shape:
             return True
-        if not np.array_equal(radii, self._radii) or not np.array_equal(bonds, self._bonds):
+        if not (radii is self._radii_source or np.array_equal(radii, self._radii)):
             return True
-        moved2 = np.max(np.einsum("ij,ij->i", positions - self._reference_positions,
-                                  positions - self._reference_positions), initial=0.0)
-        return bool(moved2 > (0.5 * self.skin) ** 2) or not np.isfinite(moved2)
+        if not (bonds is self._bonds_source or np.array_equal(bonds, self._bonds)):
+            return True
+        return _moved_beyond(positions, self._reference_positions, 0.5 * self.skin)
 
     def update(self, positions, radii, bonds):
         """Rebuild if needed; returns True when the list was rebuilt."""
+        source = bonds
         bonds = np.asarray(bonds, np.int64).reshape(-1, 2)
-        if not self.needs_rebuild(positions, radii, bonds):
+        if not self.needs_rebuild(positions, radii, source if source is self._bonds_source else bonds):
             return False
         self.pairs = candidate_pairs(positions, radii, self.skin)
         self.bond_index = bond_index_of_pairs(self.pairs, bonds, len(radii))
         self._reference_positions = np.array(positions, float)
         self._radii = np.array(radii, float)
         self._bonds = bonds.copy()
+        # the arrays themselves, so an unchanged scene skips the element-wise comparison
+        self._radii_source, self._bonds_source = radii, source
+        self._excluded_key = None
         self.builds += 1
         return True
 
     def bonded_and_intact(self, bond_intact):
-        """(p,) bool: candidate pairs joined by an intact bond (excluded from contact)."""
+        """(p,) bool: candidate pairs joined by an intact bond (excluded from contact).
+
+        Bonds only ever break, so the mask is recomputed only when the number of intact
+        bonds changed since the last call (or the list was rebuilt).
+        """
         bond_intact = np.asarray(bond_intact, bool)
-        excluded = np.zeros(len(self.pairs), bool)
-        bonded = self.bond_index >= 0
-        excluded[bonded] = bond_intact[self.bond_index[bonded]]
-        return excluded
+        key = (len(bond_intact), int(np.count_nonzero(bond_intact)))
+        if key != self._excluded_key:
+            excluded = np.zeros(len(self.pairs), bool)
+            bonded = self.bond_index >= 0
+            excluded[bonded] = bond_intact[self.bond_index[bonded]]
+            self._excluded, self._excluded_key = excluded, key
+        return self._excluded

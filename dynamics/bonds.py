@@ -135,17 +135,6 @@ def failure_coefficients(radii, strengths):
                             r / (inertia * compressive), r / (2.0 * inertia * shear), 4.0 / (3.0 * area * shear)])
 
 
-def particle_bond_incidence(bonds, n_particles):
-    """CSR incidence particle → (bond, end): ``(offsets (n+1,), bond_ids, ends)``, end 0 = α, 1 = β."""
-    bonds = np.asarray(bonds, np.int64)
-    particle = bonds.T.ravel()
-    bond_ids = np.tile(np.arange(bonds.shape[0]), 2)
-    ends = np.repeat(np.array([0, 1], np.int64), bonds.shape[0])
-    order = np.argsort(particle, kind="stable")
-    offsets = np.concatenate([[0], np.cumsum(np.bincount(particle, minlength=n_particles))])
-    return offsets.astype(np.int64), bond_ids[order].astype(np.int64), ends[order]
-
-
 def bond_strain_energy(state: State) -> float:
     """Σ ½ F_βᵀ K_ββ⁻¹ F_β over intact bonds [J] (α end held, K from ``bondframe``)."""
     intact = np.flatnonzero(state.bond_intact)
@@ -191,8 +180,8 @@ def _complete_frame(xx, xy, xz, yx, yy, yz):
 
 @njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
 def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces, terms,
-                 midpoint, breakable, failure_coefficients, time, break_time, break_mode, end_loads):
-    """One bond, steps 1–5 of SPEC 3.3; returns 1 if it broke in this step."""
+                 midpoint, breakable, failure_coefficients, time, break_time, break_mode):
+    """One bond, steps 1–5 of SPEC 3.3; returns ``_finish_bond``'s (broke, nine end loads)."""
     i, j, length, xnx, xny, xnz = _chord(b, positions, bonds)
     xox, xoy, xoz = frames[b, 0, 0], frames[b, 0, 1], frames[b, 0, 2]
     yox, yoy, yoz = frames[b, 1, 0], frames[b, 1, 1], frames[b, 1, 2]
@@ -249,14 +238,14 @@ def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames
     f4 = forces[b, 4] + terms[b, 7] * du_z + terms[b, 8] * ta_y + terms[b, 9] * tb_y
     f5 = forces[b, 5] + terms[b, 3] * du_y + terms[b, 4] * ta_z + terms[b, 5] * tb_z
     return _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz,
-                        forces, frames, breakable, failure_coefficients, time, break_time, break_mode, end_loads)
+                        forces, frames, breakable, failure_coefficients, time, break_time, break_mode)
 
 
 @njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
 def _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz,
-                 forces, frames, breakable, failure_coefficients, time, break_time, break_mode, end_loads):
+                 forces, frames, breakable, failure_coefficients, time, break_time, break_mode):
     """Step 5 of SPEC 3.3 from the α-end forces f0…f5 and the current frame: store F and the
-    frame, check the strengths, write the end loads; returns 1 if the bond broke."""
+    frame, check the strengths; returns (1 if the bond broke else 0, its nine end loads)."""
     # β end from equilibrium at the current length
     f6, f7, f8, f9 = -f0, -f1, -f2, -f3
     f10 = -f4 + length * f8
@@ -285,22 +274,31 @@ def _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz
             break_mode[b] = mode
             break_time[b] = time
             broke = 1
-    if broke:
-        for k in range(9):
-            end_loads[b, k] = 0.0
-        return 1
     # loads on the particles, −Tᵀ F with the updated frame: force and moment on α, moment on β
     # (the force on β is minus the force on α)
-    end_loads[b, 0] = -(f0 * xnx + f1 * ynx + f2 * znx)
-    end_loads[b, 1] = -(f0 * xny + f1 * yny + f2 * zny)
-    end_loads[b, 2] = -(f0 * xnz + f1 * ynz + f2 * znz)
-    end_loads[b, 3] = -(f3 * xnx + f4 * ynx + f5 * znx)
-    end_loads[b, 4] = -(f3 * xny + f4 * yny + f5 * zny)
-    end_loads[b, 5] = -(f3 * xnz + f4 * ynz + f5 * znz)
-    end_loads[b, 6] = -(f9 * xnx + f10 * ynx + f11 * znx)
-    end_loads[b, 7] = -(f9 * xny + f10 * yny + f11 * zny)
-    end_loads[b, 8] = -(f9 * xnz + f10 * ynz + f11 * znz)
-    return 0
+    return (broke,
+            -(f0 * xnx + f1 * ynx + f2 * znx), -(f0 * xny + f1 * yny + f2 * zny), -(f0 * xnz + f1 * ynz + f2 * znz),
+            -(f3 * xnx + f4 * ynx + f5 * znx), -(f3 * xny + f4 * yny + f5 * zny), -(f3 * xnz + f4 * ynz + f5 * znz),
+            -(f9 * xnx + f10 * ynx + f11 * znx), -(f9 * xny + f10 * yny + f11 * zny),
+            -(f9 * xnz + f10 * ynz + f11 * znz))
+
+
+@njit(cache=True, inline="always")
+def _add_end_loads(accumulator, i, j, loads):
+    """Add a bond's end loads (``loads[1:]``: force on α, moment on α, moment on β; the force
+    on β is minus the force on α) to rows i, j of an (n, 6) force–moment accumulator."""
+    accumulator[i, 0] += loads[1]
+    accumulator[i, 1] += loads[2]
+    accumulator[i, 2] += loads[3]
+    accumulator[i, 3] += loads[4]
+    accumulator[i, 4] += loads[5]
+    accumulator[i, 5] += loads[6]
+    accumulator[j, 0] -= loads[1]
+    accumulator[j, 1] -= loads[2]
+    accumulator[j, 2] -= loads[3]
+    accumulator[j, 3] += loads[7]
+    accumulator[j, 4] += loads[8]
+    accumulator[j, 5] += loads[9]
 
 
 @njit(cache=True, inline="always")
@@ -319,9 +317,9 @@ def _dot(a, bx, by, bz):
 
 @njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
 def _corotated_bond(b, positions, orientations, bonds, reference_frames, reference_lengths, frames, forces,
-                    terms, breakable, failure_coefficients, time, break_time, break_mode, end_loads):
+                    terms, breakable, failure_coefficients, time, break_time, break_mode):
     """Total-deformation variant: F = K u with u measured in the corotated frame (x̂ along the
-    chord, ŷ from the mean of the two ends' material ŷ); returns 1 if the bond broke."""
+    chord, ŷ from the mean of the two ends' material ŷ); returns ``_finish_bond``'s result."""
     i, j, length, xx, xy, xz = _chord(b, positions, bonds)
     g = reference_frames
     ax = _rotate(orientations, i, g[b, 0, 0], g[b, 0, 1], g[b, 0, 2])   # material frame of the α end
@@ -345,7 +343,7 @@ def _corotated_bond(b, positions, orientations, bonds, reference_frames, referen
     f4 = terms[b, 8] * ta_y + terms[b, 9] * tb_y
     f5 = terms[b, 4] * ta_z + terms[b, 5] * tb_z
     return _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xx, xy, xz, yx, yy, yz, zx, zy, zz,
-                        forces, frames, breakable, failure_coefficients, time, break_time, break_mode, end_loads)
+                        forces, frames, breakable, failure_coefficients, time, break_time, break_mode)
 
 
 @njit(cache=True)
@@ -382,52 +380,67 @@ def _serial_and_parallel(function):
 
 
 def _update_bonds(positions, velocities, angular_velocities, dt, bonds, intact, frames, forces, terms,
-                  midpoint, breakable, failure_coefficients, time, break_time, break_mode, end_loads):
-    """Every intact bond (in parallel over bonds); returns how many broke in this step."""
-    broken = 0
-    for b in prange(bonds.shape[0]):
-        if intact[b]:
-            broke = _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces, terms,
-                                 midpoint, breakable, failure_coefficients, time, break_time, break_mode, end_loads)
-            if broke:
-                intact[b] = False
-            broken += broke
-    return broken
+                  midpoint, breakable, failure_coefficients, time, break_time, break_mode, accumulators):
+    """Every intact bond, its end loads summed into ``accumulators`` (slices, n, 6); returns how many broke.
+
+    The bonds are split into as many contiguous slices as there are accumulators, run in
+    parallel; each slice adds into its own accumulator, so no two threads write one row.
+    """
+    slices, m = accumulators.shape[0], bonds.shape[0]
+    broken = np.zeros(slices, np.int64)
+    for s in prange(slices):
+        accumulator = accumulators[s]
+        for b in range((m * s) // slices, (m * (s + 1)) // slices):
+            if intact[b]:
+                loads = _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces,
+                                     terms, midpoint, breakable, failure_coefficients, time, break_time,
+                                     break_mode)
+                if loads[0]:
+                    intact[b] = False
+                    broken[s] += 1
+                else:
+                    _add_end_loads(accumulator, bonds[b, 0], bonds[b, 1], loads)
+    return broken.sum()
 
 
 def _corotate_bonds(positions, orientations, bonds, intact, reference_frames, reference_lengths, frames, forces,
-                    terms, breakable, failure_coefficients, time, break_time, break_mode, end_loads):
-    """Every intact bond by the corotational variant; returns how many broke."""
-    broken = 0
-    for b in prange(bonds.shape[0]):
-        if intact[b]:
-            broke = _corotated_bond(b, positions, orientations, bonds, reference_frames, reference_lengths, frames,
-                                    forces, terms, breakable, failure_coefficients, time, break_time, break_mode,
-                                    end_loads)
-            if broke:
-                intact[b] = False
-            broken += broke
-    return broken
-
-
-def _scatter_end_loads(offsets, bond_ids, ends, intact, end_loads, forces, moments):
-    """Sum the bond end loads into each particle through the CSR incidence (parallel over particles)."""
-    for p in prange(offsets.shape[0] - 1):
-        for e in range(offsets[p], offsets[p + 1]):
-            b = bond_ids[e]
+                    terms, breakable, failure_coefficients, time, break_time, break_mode, accumulators):
+    """Every intact bond by the corotational variant (sliced as ``_update_bonds``); returns how many broke."""
+    slices, m = accumulators.shape[0], bonds.shape[0]
+    broken = np.zeros(slices, np.int64)
+    for s in prange(slices):
+        accumulator = accumulators[s]
+        for b in range((m * s) // slices, (m * (s + 1)) // slices):
             if intact[b]:
-                if ends[e] == 0:
-                    for a in range(3):
-                        forces[p, a] += end_loads[b, a]
-                        moments[p, a] += end_loads[b, 3 + a]
+                loads = _corotated_bond(b, positions, orientations, bonds, reference_frames, reference_lengths,
+                                        frames, forces, terms, breakable, failure_coefficients, time, break_time,
+                                        break_mode)
+                if loads[0]:
+                    intact[b] = False
+                    broken[s] += 1
                 else:
-                    for a in range(3):
-                        forces[p, a] -= end_loads[b, a]
-                        moments[p, a] += end_loads[b, 6 + a]
+                    _add_end_loads(accumulator, bonds[b, 0], bonds[b, 1], loads)
+    return broken.sum()
+
+
+def _add_accumulated(accumulators, forces, moments):
+    """forces += Σ_s accumulators[s, :, :3], moments += Σ_s accumulators[s, :, 3:], summed in slice
+    order (so the result does not depend on the thread count); zeroes the accumulators."""
+    for p in prange(forces.shape[0]):
+        for a in range(3):
+            force = 0.0
+            moment = 0.0
+            for s in range(accumulators.shape[0]):
+                force += accumulators[s, p, a]
+                moment += accumulators[s, p, 3 + a]
+                accumulators[s, p, a] = 0.0
+                accumulators[s, p, 3 + a] = 0.0
+            forces[p, a] += force
+            moments[p, a] += moment
 
 
 _update_bonds_serial, _update_bonds_parallel = _serial_and_parallel(_update_bonds)
-_scatter_serial, _scatter_parallel = _serial_and_parallel(_scatter_end_loads)
+_add_accumulated_serial, _add_accumulated_parallel = _serial_and_parallel(_add_accumulated)
 _corotate_bonds_serial, _corotate_bonds_parallel = _serial_and_parallel(_corotate_bonds)
 
 
@@ -437,7 +450,7 @@ class BondForces:
     ``breakable=None`` evaluates stresses only when some strength is finite (SPEC 2.3).
     ``increment_frame``: ``"midpoint"`` (default) or ``"previous"`` (SPEC 3.3 literally).
     ``parallel=None`` uses the threaded kernels from ``PARALLEL_THRESHOLD`` bonds on.
-    The particle → bond incidence is built here: create the component after ``attach_bonds``.
+    The per-slice load accumulators are sized here: create the component after ``attach_bonds``.
     Broken bonds are appended to ``break_events`` as (time [s], bond, mode, x, y, z [m]).
     """
 
@@ -449,8 +462,9 @@ class BondForces:
         self.breakable = bool(np.isfinite(state.bond_strengths).any()) if breakable is None else bool(breakable)
         self.midpoint = increment_frame == "midpoint"
         self.parallel = state.n_bonds >= PARALLEL_THRESHOLD if parallel is None else bool(parallel)
-        self.offsets, self.bond_ids, self.ends = particle_bond_incidence(state.bonds, state.n_particles)
-        self.end_loads = np.zeros((state.n_bonds, 9))
+        # one force-moment accumulator per bond slice, as many slices as numba may ever use threads:
+        # the sums, and so the results, are the same for every thread count
+        self.accumulators = np.zeros((max(1, numba.config.NUMBA_NUM_THREADS), state.n_particles, 6))
         self.failure_coefficients = failure_coefficients(state.bond_radii, state.bond_strengths)
         self.break_events = []
         self._logged = state.bond_break_mode > 0   # broken before this component existed: not logged
@@ -460,14 +474,17 @@ class BondForces:
         if state.n_bonds == 0:
             return
         update = _update_bonds_parallel if self.parallel else _update_bonds_serial
-        scatter = _scatter_parallel if self.parallel else _scatter_serial
         broken = update(state.positions, state.velocities, state.angular_velocities, float(dt), state.bonds,
                         state.bond_intact, state.bond_frames, state.bond_forces, state.bond_stiffness_terms,
                         self.midpoint, self.breakable, self.failure_coefficients,
-                        float(state.time), state.bond_break_time, state.bond_break_mode, self.end_loads)
-        scatter(self.offsets, self.bond_ids, self.ends, state.bond_intact, self.end_loads, forces, moments)
+                        float(state.time), state.bond_break_time, state.bond_break_mode, self.accumulators)
+        self._add_loads(forces, moments)
         if broken:
             self._record(state)
+
+    def _add_loads(self, forces, moments):
+        """Move the accumulated end loads into ``forces`` and ``moments`` (and zero the accumulators)."""
+        (_add_accumulated_parallel if self.parallel else _add_accumulated_serial)(self.accumulators, forces, moments)
 
     def _record(self, state):
         """Append the bonds broken since the last record (ordered by bond id) to ``break_events``."""
@@ -513,12 +530,11 @@ class CorotationalBondForces(BondForces):
         if state.n_bonds == 0:
             return
         update = _corotate_bonds_parallel if self.parallel else _corotate_bonds_serial
-        scatter = _scatter_parallel if self.parallel else _scatter_serial
         broken = update(state.positions, self.orientations, state.bonds, state.bond_intact, self.reference_frames,
                         self.reference_lengths, state.bond_frames, state.bond_forces, state.bond_stiffness_terms,
                         self.breakable, self.failure_coefficients, float(state.time),
-                        state.bond_break_time, state.bond_break_mode, self.end_loads)
-        scatter(self.offsets, self.bond_ids, self.ends, state.bond_intact, self.end_loads, forces, moments)
+                        state.bond_break_time, state.bond_break_mode, self.accumulators)
+        self._add_loads(forces, moments)
         if broken:
             self._record(state)
 

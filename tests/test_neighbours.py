@@ -4,7 +4,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dynamics.neighbours import NeighbourList, bond_index_of_pairs, candidate_pairs
+from dynamics.neighbours import NeighbourList, bond_index_of_pairs, candidate_pairs, spatial_order
 
 
 def brute_force_pairs(positions, radii, skin):
@@ -79,6 +79,31 @@ def test_bond_index_marks_bonded_pairs_and_intact_ones_are_excluded():
     np.testing.assert_array_equal(neighbours.bond_index, [-1, 1, 0])
     np.testing.assert_array_equal(neighbours.bonded_and_intact([True, False]), [False, False, True])
     np.testing.assert_array_equal(bond_index_of_pairs(np.array([[1, 3]]), bonds, 4), [-1])
+    # the mask follows bonds that break (and heal) between rebuilds
+    np.testing.assert_array_equal(neighbours.bonded_and_intact([False, False]), [False, False, False])
+    np.testing.assert_array_equal(neighbours.bonded_and_intact([True, True]), [False, True, True])
+
+
+def test_list_notices_bonds_changed_in_place_of_a_new_array():
+    positions = np.array([[0, 0, 0], [1.9, 0, 0], [3.8, 0, 0]], float)
+    neighbours = NeighbourList(0.05)
+    neighbours.update(positions, np.ones(3), np.array([[0, 1]]))
+    assert not neighbours.update(positions, np.ones(3), np.array([[0, 1]]))
+    assert neighbours.update(positions, np.ones(3), np.array([[1, 2]]))
+    np.testing.assert_array_equal(neighbours.bond_index, [-1, 0])
+
+
+def test_spatial_order_is_a_permutation_that_brings_neighbours_together():
+    positions, radii = polydisperse_cloud(6, 3000, box=(0.1, 0.1, 0.2))
+    order = spatial_order(positions, 2.0 * radii.max())
+    np.testing.assert_array_equal(np.sort(order), np.arange(len(positions)))
+    pairs = candidate_pairs(positions, radii, 0.0)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    # index distance between touching particles: random numbering ~ n/3, cell order ≪ that
+    assert np.median(np.abs(rank[pairs[:, 0]] - rank[pairs[:, 1]])) < 0.1 * np.median(np.abs(pairs[:, 0] - pairs[:, 1]))
+    with pytest.raises(ValueError, match="cell_size"):
+        spatial_order(positions, 0.0)
 
 
 @pytest.mark.parametrize("positions, radii, message", [

@@ -1,5 +1,6 @@
 """DEM core: state validation, bond kernel against bondframe's K, integrator, damping,
 time step bounds, blow-up detection, strengths (SPEC 1, 3.1–3.3, 3.5, 7)."""
+import numba
 import numpy as np
 import pytest
 from scipy import stats
@@ -95,13 +96,21 @@ def test_kernel_stresses_break_exactly_at_bondframe_stresses(criterion):
         np.testing.assert_allclose(utilisation(state)[0, criterion], 1.0 / factor, rtol=1e-12)
 
 
-def test_serial_and_parallel_kernels_agree():
-    a, b = bonded_cluster(3, seed=4, speed=1e-2, spin=10.0), bonded_cluster(3, seed=4, speed=1e-2, spin=10.0)
-    dt = 0.2 * gershgorin_time_step(a)
-    Engine(a, [BondForces(a, parallel=False)], dt).run(50)
-    Engine(b, [BondForces(b, parallel=True)], dt).run(50)
-    np.testing.assert_array_equal(a.bond_forces, b.bond_forces)
-    np.testing.assert_array_equal(a.positions, b.positions)
+def test_serial_and_parallel_kernels_agree_bit_for_bit_for_every_thread_count():
+    threads = sorted({1, numba.config.NUMBA_NUM_THREADS})
+    states = [bonded_cluster(3, seed=4, speed=1e-2, spin=10.0) for _ in range(1 + len(threads))]
+    dt = 0.2 * gershgorin_time_step(states[0])
+    Engine(states[0], [BondForces(states[0], parallel=False)], dt).run(50)
+    try:
+        for count, state in zip(threads, states[1:]):
+            numba.set_num_threads(count)
+            Engine(state, [BondForces(state, parallel=True)], dt).run(50)
+    finally:
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    for state in states[1:]:
+        np.testing.assert_array_equal(states[0].bond_forces, state.bond_forces)
+        np.testing.assert_array_equal(states[0].positions, state.positions)
+        np.testing.assert_array_equal(states[0].angular_velocities, state.angular_velocities)
 
 
 # ------------------------------------------------------------- integrator

@@ -157,7 +157,11 @@ class NeighbourList:
         self._reference_positions = None
 
     def needs_rebuild(self, positions, radii, bonds):
-        """True when the list may miss a pair: first call, changed particles/bonds, or a move > skin/2."""
+        """True when the list may miss a pair: first call, changed particles/bonds, or a move > skin/2.
+
+        Radii and bonds passed as the very arrays of the last build count as unchanged (no
+        element-wise comparison): to change them, pass new arrays rather than editing in place.
+        """
         if self._reference_positions is None or positions.shape != self._reference_positions.shape:
             return True
         if not (radii is self._radii_source or np.array_equal(radii, self._radii)):

@@ -181,7 +181,7 @@ def _complete_frame(xx, xy, xz, yx, yy, yz):
 @njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
 def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces, terms,
                  midpoint, breakable, failure_coefficients, time, break_time, break_mode):
-    """One bond, steps 1–5 of SPEC 3.3; returns ``_finish_bond``'s (broke, nine end loads)."""
+    """One bond, steps 1–5 of SPEC 3.3; returns ``_finish_bond``'s (broke, nine end loads) result."""
     i, j, length, xnx, xny, xnz = _chord(b, positions, bonds)
     xox, xoy, xoz = frames[b, 0, 0], frames[b, 0, 1], frames[b, 0, 2]
     yox, yoy, yoz = frames[b, 1, 0], frames[b, 1, 1], frames[b, 1, 2]
@@ -284,21 +284,34 @@ def _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz
 
 
 @njit(cache=True, inline="always")
-def _add_end_loads(accumulator, i, j, loads):
-    """Add a bond's end loads (``loads[1:]``: force on α, moment on α, moment on β; the force
-    on β is minus the force on α) to rows i, j of an (n, 6) force–moment accumulator."""
-    accumulator[i, 0] += loads[1]
-    accumulator[i, 1] += loads[2]
-    accumulator[i, 2] += loads[3]
-    accumulator[i, 3] += loads[4]
-    accumulator[i, 4] += loads[5]
-    accumulator[i, 5] += loads[6]
-    accumulator[j, 0] -= loads[1]
-    accumulator[j, 1] -= loads[2]
-    accumulator[j, 2] -= loads[3]
-    accumulator[j, 3] += loads[7]
-    accumulator[j, 4] += loads[8]
-    accumulator[j, 5] += loads[9]
+def _apply_bond_result(b, result, bonds, intact, accumulator):
+    """Act on ``_finish_bond``'s result for bond b: if it broke, mark it broken and return 1;
+    else add its end loads (``result[1:]``: force on α, moment on α, moment on β; the force on
+    β is minus the force on α) to rows i, j of the (n, 6) force–moment accumulator, return 0."""
+    if result[0]:
+        intact[b] = False
+        return 1
+    i = bonds[b, 0]
+    j = bonds[b, 1]
+    accumulator[i, 0] += result[1]
+    accumulator[i, 1] += result[2]
+    accumulator[i, 2] += result[3]
+    accumulator[i, 3] += result[4]
+    accumulator[i, 4] += result[5]
+    accumulator[i, 5] += result[6]
+    accumulator[j, 0] -= result[1]
+    accumulator[j, 1] -= result[2]
+    accumulator[j, 2] -= result[3]
+    accumulator[j, 3] += result[7]
+    accumulator[j, 4] += result[8]
+    accumulator[j, 5] += result[9]
+    return 0
+
+
+@njit(cache=True, inline="always")
+def _slice_bounds(count, index, slices):
+    """First and one-past-last item of contiguous slice ``index`` of ``slices`` over ``count`` items."""
+    return (count * index) // slices, (count * (index + 1)) // slices
 
 
 @njit(cache=True, inline="always")
@@ -386,41 +399,39 @@ def _update_bonds(positions, velocities, angular_velocities, dt, bonds, intact, 
     The bonds are split into as many contiguous slices as there are accumulators, run in
     parallel; each slice adds into its own accumulator, so no two threads write one row.
     """
-    slices, m = accumulators.shape[0], bonds.shape[0]
-    broken = np.zeros(slices, np.int64)
+    slices = accumulators.shape[0]
+    broken = 0
     for s in prange(slices):
+        first, last = _slice_bounds(bonds.shape[0], s, slices)
         accumulator = accumulators[s]
-        for b in range((m * s) // slices, (m * (s + 1)) // slices):
+        count = 0
+        for b in range(first, last):
             if intact[b]:
-                loads = _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces,
-                                     terms, midpoint, breakable, failure_coefficients, time, break_time,
-                                     break_mode)
-                if loads[0]:
-                    intact[b] = False
-                    broken[s] += 1
-                else:
-                    _add_end_loads(accumulator, bonds[b, 0], bonds[b, 1], loads)
-    return broken.sum()
+                result = _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces,
+                                      terms, midpoint, breakable, failure_coefficients, time, break_time,
+                                      break_mode)
+                count += _apply_bond_result(b, result, bonds, intact, accumulator)
+        broken += count
+    return broken
 
 
 def _corotate_bonds(positions, orientations, bonds, intact, reference_frames, reference_lengths, frames, forces,
                     terms, breakable, failure_coefficients, time, break_time, break_mode, accumulators):
     """Every intact bond by the corotational variant (sliced as ``_update_bonds``); returns how many broke."""
-    slices, m = accumulators.shape[0], bonds.shape[0]
-    broken = np.zeros(slices, np.int64)
+    slices = accumulators.shape[0]
+    broken = 0
     for s in prange(slices):
+        first, last = _slice_bounds(bonds.shape[0], s, slices)
         accumulator = accumulators[s]
-        for b in range((m * s) // slices, (m * (s + 1)) // slices):
+        count = 0
+        for b in range(first, last):
             if intact[b]:
-                loads = _corotated_bond(b, positions, orientations, bonds, reference_frames, reference_lengths,
-                                        frames, forces, terms, breakable, failure_coefficients, time, break_time,
-                                        break_mode)
-                if loads[0]:
-                    intact[b] = False
-                    broken[s] += 1
-                else:
-                    _add_end_loads(accumulator, bonds[b, 0], bonds[b, 1], loads)
-    return broken.sum()
+                result = _corotated_bond(b, positions, orientations, bonds, reference_frames, reference_lengths,
+                                         frames, forces, terms, breakable, failure_coefficients, time,
+                                         break_time, break_mode)
+                count += _apply_bond_result(b, result, bonds, intact, accumulator)
+        broken += count
+    return broken
 
 
 def _add_accumulated(accumulators, forces, moments):

@@ -166,23 +166,22 @@ class NeighbourList:
             return True
         if not (radii is self._radii_source or np.array_equal(radii, self._radii)):
             return True
-        if not (bonds is self._bonds_source or np.array_equal(bonds, self._bonds)):
+        if not (bonds is self._bonds_source
+                or np.array_equal(np.asarray(bonds, np.int64).reshape(-1, 2), self._bonds)):
             return True
         return _moved_beyond(positions, self._reference_positions, 0.5 * self.skin)
 
     def update(self, positions, radii, bonds):
         """Rebuild if needed; returns True when the list was rebuilt."""
-        source = bonds
-        bonds = np.asarray(bonds, np.int64).reshape(-1, 2)
-        if not self.needs_rebuild(positions, radii, source if source is self._bonds_source else bonds):
+        if not self.needs_rebuild(positions, radii, bonds):
             return False
         self.pairs = candidate_pairs(positions, radii, self.skin)
         self.bond_index = bond_index_of_pairs(self.pairs, bonds, len(radii))
         self._reference_positions = np.array(positions, float)
         self._radii = np.array(radii, float)
-        self._bonds = bonds.copy()
+        self._bonds = np.array(bonds, np.int64).reshape(-1, 2)
         # the arrays themselves, so an unchanged scene skips the element-wise comparison
-        self._radii_source, self._bonds_source = radii, source
+        self._radii_source, self._bonds_source = radii, bonds
         self._excluded_key = None
         self.builds += 1
         return True

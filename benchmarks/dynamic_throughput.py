@@ -9,7 +9,7 @@ packing instead of the lattice. Each thread count runs ``--repeats`` batches of 
 steps on the same scene; medians (and the fastest repeat, less sensitive to other jobs on a
 shared machine) are reported with the time split by component.
 Usage: python benchmarks/dynamic_throughput.py [--particles 20000] [--steps 100] [--repeats 3]
-       [--lammps [--lammps-steps 500]]
+       [--unordered] [--lammps [--lammps-steps 500]]
 
 ``--lammps`` also runs the LAMMPS BPM comparison kit of ``../shared/peers/lammps`` (same specimen:
 its packing generator, bond_style bpm/rotational, granular Hertz–Mindlin, two plates at 0.1 m/s,
@@ -159,6 +159,8 @@ def main():
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--packing", default=None)
+    parser.add_argument("--unordered", action="store_true",
+                        help="keep the packing's own particle numbering (no spatial_order), to measure its effect")
     parser.add_argument("--lammps", action="store_true", help="compare with LAMMPS BPM on the kit's packing")
     parser.add_argument("--lammps-steps", type=int, default=500)
     parser.add_argument("--lammps-work", default="out/lammps_kit", help="folder for the kit's generated packing")
@@ -177,10 +179,10 @@ def main():
     out = {"benchmark": "dynamic_throughput", "scene": source, "machine": {
         "platform": platform.platform(), "processor": platform.processor(), "cpus": os.cpu_count(),
         "numba": numba.__version__, "numpy": np.__version__, "load_average_before": os.getloadavg()},
-        "steps_per_repeat": args.steps, "repeats": args.repeats, "runs": []}
+        "spatially_ordered": not args.unordered, "steps_per_repeat": args.steps, "repeats": args.repeats, "runs": []}
     for threads in args.threads:
         numba.set_num_threads(threads)
-        engine = build(positions, radii)
+        engine = build(positions, radii, spatially_ordered=not args.unordered)
         bonds = engine.components[0]
         bonds.parallel = True
         total, fastest, split = measure(engine, args.steps, args.repeats)

@@ -49,12 +49,27 @@ DEPENDENT_ENTRIES = ((0, 6, 0, -1), (6, 6, 0, 1), (3, 9, 1, -1), (9, 9, 1, 1),
 #: Serial kernels below this many bonds (thread start-up costs more than it saves).
 PARALLEL_THRESHOLD = 4000
 
+#: Bonds per batch of the vectorised kernel: their inputs are copied into a (fields, batch)
+#: work buffer, so that the arithmetic runs over contiguous lanes (SIMD) with no array
+#: aliasing to disprove; 32 keeps the buffer (15 kB) in the L1 cache.
+BOND_BATCH = 32
+
+#: Largest axial spin φ [rad per step] for which the batch kernel's cos/sin series is exact to
+#: round-off; a faster-spinning bond is redone by the libm kernel (``_update_bond``).
+SERIES_SPIN_LIMIT = 0.1
+
+# rows of a batch work buffer (each BOND_BATCH long): inputs, then outputs written in place
+_CHORD, _VELOCITY, _OMEGA_A, _OMEGA_B = 0, 3, 6, 9          # P_j − P_i, V_i − V_j, ω_i, ω_j
+_FRAME, _FORCE, _TERMS, _COEFFICIENTS = 12, 21, 33, 43      # frame (9, → new), F (6 in, 12 out), K terms, c
+_LOADS, _MODE, _SPIN = 49, 58, 59                           # nine end loads, failure mode, φ
+_BATCH_ROWS = 60
+
 
 def stiffness_terms(local_stiffness):
     """The ten terms (m, 10) of local matrices (m, 12, 12); ValueError if K breaks the SPEC 1 pattern."""
     K = np.asarray(local_stiffness, float)
     rows, cols = np.array(STIFFNESS_TERM_ENTRIES).T
-    terms = K[:, rows, cols]
+    terms = np.ascontiguousarray(K[:, rows, cols])
     rebuilt = np.zeros_like(K)
     rebuilt[:, rows, cols] = terms
     for row, col, term, sign in DEPENDENT_ENTRIES:
@@ -179,13 +194,20 @@ def _complete_frame(xx, xy, xz, yx, yy, yz):
 
 
 @njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
-def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces, terms,
-                 midpoint, breakable, failure_coefficients, time, break_time, break_mode):
-    """One bond, steps 1–5 of SPEC 3.3; returns ``_finish_bond``'s (broke, nine end loads) result."""
-    i, j, length, xnx, xny, xnz = _chord(b, positions, bonds)
-    xox, xoy, xoz = frames[b, 0, 0], frames[b, 0, 1], frames[b, 0, 2]
-    yox, yoy, yoz = frames[b, 1, 0], frames[b, 1, 1], frames[b, 1, 2]
-    zox, zoy, zoz = frames[b, 2, 0], frames[b, 2, 1], frames[b, 2, 2]
+def _incremental_update(rx, ry, rz, vx, vy, vz, wax, way, waz, wbx, wby, wbz, frame, force, terms, dt, midpoint,
+                        series):
+    """Steps 1–4 of SPEC 3.3 for one bond, from plain numbers (no array access).
+
+    r = P_j − P_i, v = V_i − V_j, ω_A, ω_B; ``frame`` the previous (x̂, ŷ, ẑ) as nine numbers,
+    ``force`` the previous α-end forces F₀…F₅, ``terms`` the ten stiffness terms. ``series``
+    evaluates cos, sin of the axial spin φ by their Taylor series to φ¹⁰, φ¹¹ (exact to
+    round-off for |φ| ≤ ``SERIES_SPIN_LIMIT``; a loop without libm calls vectorises), else
+    by libm. Returns (F₀…F₅ new, current length L, new x̂, ŷ, ẑ, φ).
+    """
+    length = np.sqrt(rx * rx + ry * ry + rz * rz)
+    inverse = 1.0 / length
+    xnx, xny, xnz = rx * inverse, ry * inverse, rz * inverse
+    xox, xoy, xoz, yox, yoy, yoz, zox, zoy, zoz = frame
     # minimal rotation x̂_old → x̂_new applied to ŷ_old (Rodrigues with k = x̂_old × x̂_new)
     c = xox * xnx + xoy * xny + xoz * xnz
     kx = xoy * xnz - xoz * xny
@@ -195,15 +217,19 @@ def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames
     ypx = yox * c + (ky * yoz - kz * yoy) + kx * kdy
     ypy = yoy * c + (kz * yox - kx * yoz) + ky * kdy
     ypz = yoz * c + (kx * yoy - ky * yox) + kz * kdy
-    # mid-step axis and mean axial spin ½(ω_A + ω_B)·x̂ Δt
+    # mid-step axis and mean axial spin φ = ½(ω_A + ω_B)·x̂ Δt
     xmx, xmy, xmz = xox + xnx, xoy + xny, xoz + xnz
     norm = np.sqrt(xmx * xmx + xmy * xmy + xmz * xmz)
     xmx, xmy, xmz = xmx / norm, xmy / norm, xmz / norm
-    wx = 0.5 * (angular_velocities[i, 0] + angular_velocities[j, 0])
-    wy = 0.5 * (angular_velocities[i, 1] + angular_velocities[j, 1])
-    wz = 0.5 * (angular_velocities[i, 2] + angular_velocities[j, 2])
-    spin = (wx * xmx + wy * xmy + wz * xmz) * dt
-    cs, sn = np.cos(spin), np.sin(spin)
+    spin = (0.5 * (wax + wbx) * xmx + 0.5 * (way + wby) * xmy + 0.5 * (waz + wbz) * xmz) * dt
+    if series:
+        s2 = spin * spin
+        cs = 1.0 + s2 * (-1.0 / 2 + s2 * (1.0 / 24 + s2 * (-1.0 / 720 + s2 * (1.0 / 40320
+                                                                              + s2 * (-1.0 / 3628800)))))
+        sn = spin * (1.0 + s2 * (-1.0 / 6 + s2 * (1.0 / 120 + s2 * (-1.0 / 5040 + s2 * (1.0 / 362880
+                                                                                        + s2 * (-1.0 / 39916800))))))
+    else:
+        cs, sn = np.cos(spin), np.sin(spin)
     ynx = ypx * cs + (xny * ypz - xnz * ypy) * sn
     yny = ypy * cs + (xnz * ypx - xnx * ypz) * sn
     ynz = ypz * cs + (xnx * ypy - xny * ypx) * sn
@@ -216,14 +242,12 @@ def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames
         ymx, ymy, ymz = yox, yoy, yoz
         zmx, zmy, zmz = zox, zoy, zoz
     # local increments: relative translation α − β and end rotations
-    vx = (velocities[i, 0] - velocities[j, 0]) * dt
-    vy = (velocities[i, 1] - velocities[j, 1]) * dt
-    vz = (velocities[i, 2] - velocities[j, 2]) * dt
+    vx, vy, vz = vx * dt, vy * dt, vz * dt
     du_x = vx * xmx + vy * xmy + vz * xmz
     du_y = vx * ymx + vy * ymy + vz * ymz
     du_z = vx * zmx + vy * zmy + vz * zmz
-    ax, ay, az = angular_velocities[i, 0] * dt, angular_velocities[i, 1] * dt, angular_velocities[i, 2] * dt
-    bx, by, bz = angular_velocities[j, 0] * dt, angular_velocities[j, 1] * dt, angular_velocities[j, 2] * dt
+    ax, ay, az = wax * dt, way * dt, waz * dt
+    bx, by, bz = wbx * dt, wby * dt, wbz * dt
     ta_x = ax * xmx + ay * xmy + az * xmz
     ta_y = ax * ymx + ay * ymy + az * ymz
     ta_z = ax * zmx + ay * zmy + az * zmz
@@ -231,12 +255,68 @@ def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames
     tb_y = bx * ymx + by * ymy + bz * ymz
     tb_z = bx * zmx + by * zmy + bz * zmz
     # ΔF = K Δu on the six independent end forces of α
-    f0 = forces[b, 0] + terms[b, 0] * du_x
-    f1 = forces[b, 1] + terms[b, 2] * du_y + terms[b, 3] * (ta_z + tb_z)
-    f2 = forces[b, 2] + terms[b, 6] * du_z + terms[b, 7] * (ta_y + tb_y)
-    f3 = forces[b, 3] + terms[b, 1] * (ta_x - tb_x)
-    f4 = forces[b, 4] + terms[b, 7] * du_z + terms[b, 8] * ta_y + terms[b, 9] * tb_y
-    f5 = forces[b, 5] + terms[b, 3] * du_y + terms[b, 4] * ta_z + terms[b, 5] * tb_z
+    f0 = force[0] + terms[0] * du_x
+    f1 = force[1] + terms[2] * du_y + terms[3] * (ta_z + tb_z)
+    f2 = force[2] + terms[6] * du_z + terms[7] * (ta_y + tb_y)
+    f3 = force[3] + terms[1] * (ta_x - tb_x)
+    f4 = force[4] + terms[7] * du_z + terms[8] * ta_y + terms[9] * tb_y
+    f5 = force[5] + terms[3] * du_y + terms[4] * ta_z + terms[5] * tb_z
+    return (f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz, spin)
+
+
+@njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
+def _beta_end_and_loads(f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz):
+    """Step 5 of SPEC 3.3: the β-end forces F₆…F₁₁ from equilibrium at length L, and the nine
+    particle loads −Tᵀ F in the current frame (force and moment on α, moment on β; the force
+    on β is minus the force on α)."""
+    f6, f7, f8, f9 = -f0, -f1, -f2, -f3
+    f10 = -f4 + length * f8
+    f11 = -f5 - length * f7
+    return (f6, f7, f8, f9, f10, f11,
+            -(f0 * xnx + f1 * ynx + f2 * znx), -(f0 * xny + f1 * yny + f2 * zny), -(f0 * xnz + f1 * ynz + f2 * znz),
+            -(f3 * xnx + f4 * ynx + f5 * znx), -(f3 * xny + f4 * yny + f5 * zny), -(f3 * xnz + f4 * ynz + f5 * znz),
+            -(f9 * xnx + f10 * ynx + f11 * znx), -(f9 * xny + f10 * yny + f11 * zny),
+            -(f9 * xnz + f10 * ynz + f11 * znz))
+
+
+@njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
+def _failure_mode(f1, f2, f3, f4, f5, f6, f10, f11, coefficients):
+    """0 if the bond holds, else the failure mode 1 tension, 2 compression, 3 shear (SPEC 1).
+
+    Stresses over strengths by the formulas of ``bondframe.element.bond_stresses`` with the
+    constants folded into ``coefficients`` (the row of ``failure_coefficients()``; tests compare).
+    Written with selects only, so that a batch loop vectorises.
+    """
+    bending = np.sqrt(max(f4 * f4 + f5 * f5, f10 * f10 + f11 * f11))
+    ratio_t = f6 * coefficients[0] + bending * coefficients[1]
+    ratio_c = bending * coefficients[3] - f6 * coefficients[2]
+    ratio_s = abs(f3) * coefficients[4] + np.sqrt(f1 * f1 + f2 * f2) * coefficients[5]
+    broke = (ratio_t > 1.0) | (ratio_c > 1.0) | (ratio_s > 1.0)
+    shear_or_tension = 3 if (ratio_s > ratio_t) & (ratio_s > ratio_c) else 1
+    mode = 2 if (ratio_c > ratio_t) & (ratio_c >= ratio_s) else shear_or_tension
+    return mode if broke else 0
+
+
+@njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
+def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces, terms,
+                 midpoint, breakable, failure_coefficients, time, break_time, break_mode):
+    """One bond, steps 1–5 of SPEC 3.3 with libm cos/sin; returns ``_finish_bond``'s result.
+
+    The reference for the batched kernel, and its path for bonds spinning faster than
+    ``SERIES_SPIN_LIMIT`` per step."""
+    i = bonds[b, 0]
+    j = bonds[b, 1]
+    g = frames
+    update = _incremental_update(
+        positions[j, 0] - positions[i, 0], positions[j, 1] - positions[i, 1], positions[j, 2] - positions[i, 2],
+        velocities[i, 0] - velocities[j, 0], velocities[i, 1] - velocities[j, 1], velocities[i, 2] - velocities[j, 2],
+        angular_velocities[i, 0], angular_velocities[i, 1], angular_velocities[i, 2],
+        angular_velocities[j, 0], angular_velocities[j, 1], angular_velocities[j, 2],
+        (g[b, 0, 0], g[b, 0, 1], g[b, 0, 2], g[b, 1, 0], g[b, 1, 1], g[b, 1, 2], g[b, 2, 0], g[b, 2, 1], g[b, 2, 2]),
+        (forces[b, 0], forces[b, 1], forces[b, 2], forces[b, 3], forces[b, 4], forces[b, 5]),
+        (terms[b, 0], terms[b, 1], terms[b, 2], terms[b, 3], terms[b, 4], terms[b, 5], terms[b, 6], terms[b, 7],
+         terms[b, 8], terms[b, 9]), dt, midpoint, False)
+    f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz, _ = update
     return _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz,
                         forces, frames, breakable, failure_coefficients, time, break_time, break_mode)
 
@@ -246,10 +326,8 @@ def _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz
                  forces, frames, breakable, failure_coefficients, time, break_time, break_mode):
     """Step 5 of SPEC 3.3 from the α-end forces f0…f5 and the current frame: store F and the
     frame, check the strengths; returns (1 if the bond broke else 0, its nine end loads)."""
-    # β end from equilibrium at the current length
-    f6, f7, f8, f9 = -f0, -f1, -f2, -f3
-    f10 = -f4 + length * f8
-    f11 = -f5 - length * f7
+    ends = _beta_end_and_loads(f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz)
+    f6, f7, f8, f9, f10, f11 = ends[0], ends[1], ends[2], ends[3], ends[4], ends[5]
     forces[b, 0], forces[b, 1], forces[b, 2], forces[b, 3] = f0, f1, f2, f3
     forces[b, 4], forces[b, 5], forces[b, 6], forces[b, 7] = f4, f5, f6, f7
     forces[b, 8], forces[b, 9], forces[b, 10], forces[b, 11] = f8, f9, f10, f11
@@ -258,29 +336,14 @@ def _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz
     frames[b, 2, 0], frames[b, 2, 1], frames[b, 2, 2] = znx, zny, znz
     broke = 0
     if breakable:
-        # SPEC 1 stresses over the strengths, the formulas of bondframe.element.bond_stresses with
-        # the constants folded into failure_coefficients (see failure_coefficients(); tests compare)
-        bending = np.sqrt(max(f4 * f4 + f5 * f5, f10 * f10 + f11 * f11))
         c = failure_coefficients
-        ratio_t = f6 * c[b, 0] + bending * c[b, 1]
-        ratio_c = bending * c[b, 3] - f6 * c[b, 2]
-        ratio_s = abs(f3) * c[b, 4] + np.sqrt(f1 * f1 + f2 * f2) * c[b, 5]
-        if ratio_t > 1.0 or ratio_c > 1.0 or ratio_s > 1.0:
-            mode = 1
-            if ratio_c > ratio_t and ratio_c >= ratio_s:
-                mode = 2
-            elif ratio_s > ratio_t and ratio_s > ratio_c:
-                mode = 3
+        mode = _failure_mode(f1, f2, f3, f4, f5, f6, f10, f11,
+                             (c[b, 0], c[b, 1], c[b, 2], c[b, 3], c[b, 4], c[b, 5]))
+        if mode:
             break_mode[b] = mode
             break_time[b] = time
             broke = 1
-    # loads on the particles, −Tᵀ F with the updated frame: force and moment on α, moment on β
-    # (the force on β is minus the force on α)
-    return (broke,
-            -(f0 * xnx + f1 * ynx + f2 * znx), -(f0 * xny + f1 * yny + f2 * zny), -(f0 * xnz + f1 * ynz + f2 * znz),
-            -(f3 * xnx + f4 * ynx + f5 * znx), -(f3 * xny + f4 * yny + f5 * zny), -(f3 * xnz + f4 * ynz + f5 * znz),
-            -(f9 * xnx + f10 * ynx + f11 * znx), -(f9 * xny + f10 * yny + f11 * zny),
-            -(f9 * xnz + f10 * ynz + f11 * znz))
+    return (broke, ends[6], ends[7], ends[8], ends[9], ends[10], ends[11], ends[12], ends[13], ends[14])
 
 
 @njit(cache=True, inline="always")
@@ -392,26 +455,148 @@ def _serial_and_parallel(function):
             njit(cache=True, parallel=True, error_model="numpy", fastmath={"contract", "arcp"})(function))
 
 
+@njit(cache=True, inline="always")
+def _load_bond_batch(first, count, positions, velocities, angular_velocities, bonds, frames, forces, terms,
+                     coefficients, breakable, work):
+    """Copy the inputs of bonds first … first + count − 1 into the rows of ``work`` (one lane per bond)."""
+    n = BOND_BATCH
+    for lane in range(count):
+        b = first + lane
+        i = bonds[b, 0]
+        j = bonds[b, 1]
+        for a in range(3):
+            work[(_CHORD + a) * n + lane] = positions[j, a] - positions[i, a]
+            work[(_VELOCITY + a) * n + lane] = velocities[i, a] - velocities[j, a]
+            work[(_OMEGA_A + a) * n + lane] = angular_velocities[i, a]
+            work[(_OMEGA_B + a) * n + lane] = angular_velocities[j, a]
+            for e in range(3):
+                work[(_FRAME + 3 * a + e) * n + lane] = frames[b, a, e]
+        for k in range(6):
+            work[(_FORCE + k) * n + lane] = forces[b, k]
+        for k in range(10):
+            work[(_TERMS + k) * n + lane] = terms[b, k]
+        if breakable:
+            for k in range(6):
+                work[(_COEFFICIENTS + k) * n + lane] = coefficients[b, k]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract", "arcp"})
+def _advance_bond_batch(count, dt, midpoint, breakable, work):
+    """SPEC 3.3 steps 1–5 for the ``count`` lanes of ``work``: new frame and F (12) in place,
+    the nine end loads, the failure mode (0 = holds) and the axial spin φ. Reads and writes
+    ``work`` only, at fixed row offsets, so LLVM vectorises the loop (series cos/sin)."""
+    n = BOND_BATCH
+    for lane in range(count):
+        r = _CHORD * n + lane
+        v = _VELOCITY * n + lane
+        wa = _OMEGA_A * n + lane
+        wb = _OMEGA_B * n + lane
+        g = _FRAME * n + lane
+        f = _FORCE * n + lane
+        t = _TERMS * n + lane
+        update = _incremental_update(
+            work[r], work[r + n], work[r + 2 * n], work[v], work[v + n], work[v + 2 * n],
+            work[wa], work[wa + n], work[wa + 2 * n], work[wb], work[wb + n], work[wb + 2 * n],
+            (work[g], work[g + n], work[g + 2 * n], work[g + 3 * n], work[g + 4 * n], work[g + 5 * n],
+             work[g + 6 * n], work[g + 7 * n], work[g + 8 * n]),
+            (work[f], work[f + n], work[f + 2 * n], work[f + 3 * n], work[f + 4 * n], work[f + 5 * n]),
+            (work[t], work[t + n], work[t + 2 * n], work[t + 3 * n], work[t + 4 * n], work[t + 5 * n],
+             work[t + 6 * n], work[t + 7 * n], work[t + 8 * n], work[t + 9 * n]), dt, midpoint, True)
+        f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz, spin = update
+        ends = _beta_end_and_loads(f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz)
+        mode = 0
+        if breakable:
+            k = _COEFFICIENTS * n + lane
+            mode = _failure_mode(f1, f2, f3, f4, f5, ends[0], ends[4], ends[5],
+                                 (work[k], work[k + n], work[k + 2 * n], work[k + 3 * n], work[k + 4 * n],
+                                  work[k + 5 * n]))
+        work[g], work[g + n], work[g + 2 * n] = xnx, xny, xnz
+        work[g + 3 * n], work[g + 4 * n], work[g + 5 * n] = ynx, yny, ynz
+        work[g + 6 * n], work[g + 7 * n], work[g + 8 * n] = znx, zny, znz
+        work[f], work[f + n], work[f + 2 * n], work[f + 3 * n] = f0, f1, f2, f3
+        work[f + 4 * n], work[f + 5 * n] = f4, f5
+        f6, f7, f8, f9, f10, f11, l0, l1, l2, l3, l4, l5, l6, l7, l8 = ends
+        work[f + 6 * n], work[f + 7 * n], work[f + 8 * n] = f6, f7, f8
+        work[f + 9 * n], work[f + 10 * n], work[f + 11 * n] = f9, f10, f11
+        o = _LOADS * n + lane
+        work[o], work[o + n], work[o + 2 * n] = l0, l1, l2
+        work[o + 3 * n], work[o + 4 * n], work[o + 5 * n] = l3, l4, l5
+        work[o + 6 * n], work[o + 7 * n], work[o + 8 * n] = l6, l7, l8
+        work[_MODE * n + lane] = mode
+        work[_SPIN * n + lane] = spin
+
+
+@njit(cache=True, inline="always")
+def _store_bond_batch(first, count, positions, velocities, angular_velocities, dt, bonds, intact, frames, forces,
+                      terms, midpoint, breakable, coefficients, time, break_time, break_mode, accumulator, work):
+    """Write the batch's results back for its intact bonds: frame and F; then mark the broken
+    ones, add the others' end loads to ``accumulator``; a lane with |φ| > ``SERIES_SPIN_LIMIT``
+    is redone by ``_update_bond``. Returns how many bonds broke."""
+    n = BOND_BATCH
+    breaks = 0
+    for lane in range(count):
+        b = first + lane
+        if not intact[b]:
+            continue
+        if abs(work[_SPIN * n + lane]) > SERIES_SPIN_LIMIT:
+            result = _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces,
+                                  terms, midpoint, breakable, coefficients, time, break_time, break_mode)
+            breaks += _apply_bond_result(b, result, bonds, intact, accumulator)
+            continue
+        for a in range(3):
+            for e in range(3):
+                frames[b, a, e] = work[(_FRAME + 3 * a + e) * n + lane]
+        for k in range(12):
+            forces[b, k] = work[(_FORCE + k) * n + lane]
+        mode = int(work[_MODE * n + lane])
+        if mode:
+            break_mode[b] = mode
+            break_time[b] = time
+            intact[b] = False
+            breaks += 1
+            continue
+        i = bonds[b, 0]
+        j = bonds[b, 1]
+        o = _LOADS * n + lane
+        for a in range(3):
+            accumulator[i, a] += work[o + a * n]
+            accumulator[i, 3 + a] += work[o + (3 + a) * n]
+            accumulator[j, a] -= work[o + a * n]
+            accumulator[j, 3 + a] += work[o + (6 + a) * n]
+    return breaks
+
+
+@njit(cache=True)
+def _update_bond_slice(first, last, positions, velocities, angular_velocities, dt, bonds, intact, frames, forces,
+                       terms, midpoint, breakable, coefficients, time, break_time, break_mode, accumulator, work):
+    """Bonds first … last − 1 in batches of ``BOND_BATCH``: load, advance (SIMD), store."""
+    breaks = 0
+    for start in range(first, last, BOND_BATCH):
+        count = min(BOND_BATCH, last - start)
+        _load_bond_batch(start, count, positions, velocities, angular_velocities, bonds, frames, forces, terms,
+                         coefficients, breakable, work)
+        _advance_bond_batch(count, dt, midpoint, breakable, work)
+        breaks += _store_bond_batch(start, count, positions, velocities, angular_velocities, dt, bonds, intact,
+                                    frames, forces, terms, midpoint, breakable, coefficients, time, break_time,
+                                    break_mode, accumulator, work)
+    return breaks
+
+
 def _update_bonds(positions, velocities, angular_velocities, dt, bonds, intact, frames, forces, terms,
-                  midpoint, breakable, failure_coefficients, time, break_time, break_mode, accumulators):
+                  midpoint, breakable, failure_coefficients, time, break_time, break_mode, accumulators, workspaces):
     """Every intact bond, its end loads summed into ``accumulators`` (slices, n, 6); returns how many broke.
 
     The bonds are split into as many contiguous slices as there are accumulators, run in
-    parallel; each slice adds into its own accumulator, so no two threads write one row.
+    parallel; each slice adds into its own accumulator (and uses its own row of
+    ``workspaces`` (slices, rows × BOND_BATCH)), so no two threads write one row.
     """
     slices = accumulators.shape[0]
     broken = 0
     for s in prange(slices):
         first, last = _slice_bounds(bonds.shape[0], s, slices)
-        accumulator = accumulators[s]
-        count = 0
-        for b in range(first, last):
-            if intact[b]:
-                result = _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces,
-                                      terms, midpoint, breakable, failure_coefficients, time, break_time,
-                                      break_mode)
-                count += _apply_bond_result(b, result, bonds, intact, accumulator)
-        broken += count
+        broken += _update_bond_slice(first, last, positions, velocities, angular_velocities, dt, bonds, intact,
+                                     frames, forces, terms, midpoint, breakable, failure_coefficients, time,
+                                     break_time, break_mode, accumulators[s], workspaces[s])
     return broken
 
 
@@ -476,6 +661,7 @@ class BondForces:
         # one force-moment accumulator per bond slice, as many slices as numba may ever use threads:
         # the sums, and so the results, are the same for every thread count
         self.accumulators = np.zeros((max(1, numba.config.NUMBA_NUM_THREADS), state.n_particles, 6))
+        self.workspaces = np.zeros((self.accumulators.shape[0], _BATCH_ROWS * BOND_BATCH))
         self.failure_coefficients = failure_coefficients(state.bond_radii, state.bond_strengths)
         self.break_events = []
         self._logged = state.bond_break_mode > 0   # broken before this component existed: not logged
@@ -488,7 +674,8 @@ class BondForces:
         broken = update(state.positions, state.velocities, state.angular_velocities, float(dt), state.bonds,
                         state.bond_intact, state.bond_frames, state.bond_forces, state.bond_stiffness_terms,
                         self.midpoint, self.breakable, self.failure_coefficients,
-                        float(state.time), state.bond_break_time, state.bond_break_mode, self.accumulators)
+                        float(state.time), state.bond_break_time, state.bond_break_mode, self.accumulators,
+                        self.workspaces)
         self._add_loads(forces, moments)
         if broken:
             self._record(state)

@@ -1,12 +1,15 @@
 """DEM core: state validation, bond kernel against bondframe's K, integrator, damping,
 time step bounds, blow-up detection, strengths (SPEC 1, 3.1–3.3, 3.5, 7)."""
+import copy
+
 import numba
 import numpy as np
 import pytest
 from scipy import stats
 
 from bondframe.element import bond_stresses, circular_bond_stiffness, to_local
-from dynamics.bonds import BondForces, attach_bonds, utilisation
+from dynamics import bonds as bond_kernels
+from dynamics.bonds import SERIES_SPIN_LIMIT, BondForces, attach_bonds, utilisation
 from dynamics.damping import CundallDamping
 from dynamics.engine import BlowUpError, Engine
 from dynamics.integrate import Gravity
@@ -111,6 +114,74 @@ def test_serial_and_parallel_kernels_agree_bit_for_bit_for_every_thread_count():
         np.testing.assert_array_equal(states[0].bond_forces, state.bond_forces)
         np.testing.assert_array_equal(states[0].positions, state.positions)
         np.testing.assert_array_equal(states[0].angular_velocities, state.angular_velocities)
+
+
+@numba.njit
+def _libm_reference(state_arrays, dt, midpoint, breakable, coefficients, time, accumulator):
+    """The bond update one bond at a time with ``_update_bond`` (libm cos/sin, no batches)."""
+    positions, velocities, omegas, bonds, intact, frames, forces, terms, break_time, break_mode = state_arrays
+    broken = 0
+    for b in range(bonds.shape[0]):
+        if intact[b]:
+            result = bond_kernels._update_bond(b, positions, velocities, omegas, dt, bonds, frames, forces, terms,
+                                               midpoint, breakable, coefficients, time, break_time, break_mode)
+            broken += bond_kernels._apply_bond_result(b, result, bonds, intact, accumulator)
+    return broken
+
+
+def _kernel_arrays(state):
+    return (state.positions, state.velocities, state.angular_velocities, state.bonds, state.bond_intact,
+            state.bond_frames, state.bond_forces, state.bond_stiffness_terms, state.bond_break_time,
+            state.bond_break_mode)
+
+
+@pytest.mark.parametrize("increment_frame", ["midpoint", "previous"])
+def test_batched_kernel_matches_the_libm_reference_bond_by_bond(increment_frame):
+    """The SIMD batch kernel (series cos/sin) against ``_update_bond`` run bond by bond: F, frames and
+    particle loads to round-off, the same bonds broken in the same modes. Five bonds spin by more
+    than 1 rad per step, where the series would be off by > 1e-9: they must take the libm path."""
+    state = bonded_cluster(4, seed=5, speed=1e-2, spin=10.0)
+    dt = 0.2 * gershgorin_time_step(state)
+    Engine(state, [BondForces(state, increment_frame=increment_frame)], dt).run(30)   # stressed bonds
+    axes = state.bond_frames[:, 0]
+    spin = 0.5 * np.einsum("mk,mk->m", state.angular_velocities[state.bonds].sum(axis=1), axes) * dt
+    fast = np.argsort(np.abs(spin))[-5:]                    # make five bonds spin past the series' limit
+    boost = 1.2 / np.abs(spin[fast]).min()
+    state.angular_velocities[state.bonds[fast].ravel()] *= boost
+    forces = np.abs(state.bond_forces[:, 0])
+    state.bond_strengths[:] = np.inf
+    state.bond_strengths[::7, 0] = 0.5 * forces[::7].max() / (np.pi * state.bond_radii[::7] ** 2)
+    batched, reference = copy.deepcopy(state), copy.deepcopy(state)
+    component = BondForces(batched, increment_frame=increment_frame, breakable=True)
+    load = np.zeros((state.n_particles, 3)), np.zeros((state.n_particles, 3))
+    component.add_forces(batched, dt, *load)
+    accumulator = np.zeros((state.n_particles, 6))
+    broken = _libm_reference(_kernel_arrays(reference), dt, component.midpoint, True,
+                             component.failure_coefficients, float(state.time), accumulator)
+    axes = reference.bond_frames[:, 0] + state.bond_frames[:, 0]
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    spin = 0.5 * np.einsum("mk,mk->m", state.angular_velocities[state.bonds].sum(axis=1), axes) * dt
+    assert broken > 0 and (np.abs(spin) > 1.0).sum() >= 5
+    np.testing.assert_array_equal(batched.bond_intact, reference.bond_intact)
+    np.testing.assert_array_equal(batched.bond_break_mode, reference.bond_break_mode)
+    scale = np.abs(reference.bond_forces).max()
+    np.testing.assert_allclose(batched.bond_forces, reference.bond_forces, rtol=0, atol=1e-13 * scale)
+    np.testing.assert_allclose(batched.bond_frames, reference.bond_frames, rtol=0, atol=1e-14)
+    for mine, theirs in zip(load, (accumulator[:, :3], accumulator[:, 3:])):
+        np.testing.assert_allclose(mine, theirs, rtol=0, atol=1e-13 * np.abs(theirs).max())
+
+
+def test_series_cos_sin_of_the_batch_kernel_are_exact_to_round_off():
+    """``_incremental_update`` with series=True against libm for a spin up to SERIES_SPIN_LIMIT:
+    with no other motion the new ŷ is (cos φ, sin φ) in the old (ŷ, ẑ) plane."""
+    update = numba.njit(lambda w, dt, series: bond_kernels._incremental_update(
+        1.0, 0.0, 0.0, 0.0, 0.0, 0.0, w, 0.0, 0.0, w, 0.0, 0.0, (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+        (0.0,) * 6, (1.0,) * 10, dt, True, series))
+    for angle in np.linspace(-SERIES_SPIN_LIMIT, SERIES_SPIN_LIMIT, 41):
+        series, libm = update(angle, 1.0, True), update(angle, 1.0, False)
+        assert series[16] == angle
+        np.testing.assert_allclose(series[10:13], [0.0, np.cos(angle), np.sin(angle)], rtol=0, atol=2.3e-16)
+        np.testing.assert_allclose(series[:16], libm[:16], rtol=0, atol=2.3e-16)
 
 
 # ------------------------------------------------------------- integrator

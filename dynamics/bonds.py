@@ -61,6 +61,7 @@ SERIES_SPIN_LIMIT = 0.1
 # rows of a batch work buffer (each BOND_BATCH long): inputs, then outputs written in place
 _CHORD, _VELOCITY, _OMEGA_A, _OMEGA_B = 0, 3, 6, 9          # P_j − P_i, V_i − V_j, ω_i, ω_j
 _FRAME, _FORCE, _TERMS, _COEFFICIENTS = 12, 21, 33, 43      # frame (9, → new), F (6 in, 12 out), K terms, c
+_CONSTANT_ROWS = 16                                         # the terms and coefficients rows, one block
 _LOADS, _MODE, _SPIN = 49, 58, 59                           # nine end loads, failure mode, φ
 _BATCH_ROWS = 60
 
@@ -148,6 +149,18 @@ def failure_coefficients(radii, strengths):
     tensile, compressive, shear = (np.asarray(strengths, float)[:, k] for k in range(3))
     return np.column_stack([1.0 / (area * tensile), r / (inertia * tensile), 1.0 / (area * compressive),
                             r / (inertia * compressive), r / (2.0 * inertia * shear), 4.0 / (3.0 * area * shear)])
+
+
+def batched_constants(terms, coefficients):
+    """The per-bond constants in the batch kernel's layout: (batches, 16 × BOND_BATCH), batch q
+    holding for bonds 32q … 32q + 31 the ten stiffness terms then the six failure coefficients,
+    row by row (a bond's lane is its index mod BOND_BATCH; lanes past the last bond are 0)."""
+    m = terms.shape[0]
+    batches = -(-m // BOND_BATCH)
+    block = np.zeros((batches * BOND_BATCH, _CONSTANT_ROWS))
+    block[:m, :10], block[:m, 10:] = terms, coefficients
+    return np.ascontiguousarray(block.reshape(batches, BOND_BATCH, _CONSTANT_ROWS).transpose(0, 2, 1)
+                                ).reshape(batches, _CONSTANT_ROWS * BOND_BATCH)
 
 
 def bond_strain_energy(state: State) -> float:
@@ -373,8 +386,11 @@ def _apply_bond_result(b, result, bonds, intact, accumulator):
 
 @njit(cache=True, inline="always")
 def _slice_bounds(count, index, slices):
-    """First and one-past-last item of contiguous slice ``index`` of ``slices`` over ``count`` items."""
-    return (count * index) // slices, (count * (index + 1)) // slices
+    """First and one-past-last item of contiguous slice ``index`` of ``slices`` over ``count`` items,
+    cut at multiples of BOND_BATCH (so that every batch is one block of ``batched_constants``)."""
+    batches = (count + BOND_BATCH - 1) // BOND_BATCH
+    first = min(count, BOND_BATCH * ((batches * index) // slices))
+    return first, min(count, BOND_BATCH * ((batches * (index + 1)) // slices))
 
 
 @njit(cache=True, inline="always")
@@ -456,10 +472,12 @@ def _serial_and_parallel(function):
 
 
 @njit(cache=True, inline="always")
-def _load_bond_batch(first, count, positions, velocities, angular_velocities, bonds, frames, forces, terms,
-                     coefficients, breakable, work):
-    """Copy the inputs of bonds first … first + count − 1 into the rows of ``work`` (one lane per bond)."""
+def _load_bond_batch(first, count, positions, velocities, angular_velocities, bonds, frames, forces, constants,
+                     work):
+    """Copy the inputs of bonds first … first + count − 1 (first a multiple of BOND_BATCH) into the
+    rows of ``work``, one lane per bond; the constants are one block of ``batched_constants``."""
     n = BOND_BATCH
+    work[_TERMS * n:(_TERMS + _CONSTANT_ROWS) * n] = constants[first // n]
     for lane in range(count):
         b = first + lane
         i = bonds[b, 0]
@@ -473,11 +491,6 @@ def _load_bond_batch(first, count, positions, velocities, angular_velocities, bo
                 work[(_FRAME + 3 * a + e) * n + lane] = frames[b, a, e]
         for k in range(6):
             work[(_FORCE + k) * n + lane] = forces[b, k]
-        for k in range(10):
-            work[(_TERMS + k) * n + lane] = terms[b, k]
-        if breakable:
-            for k in range(6):
-                work[(_COEFFICIENTS + k) * n + lane] = coefficients[b, k]
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract", "arcp"})
@@ -568,13 +581,14 @@ def _store_bond_batch(first, count, positions, velocities, angular_velocities, d
 
 @njit(cache=True)
 def _update_bond_slice(first, last, positions, velocities, angular_velocities, dt, bonds, intact, frames, forces,
-                       terms, midpoint, breakable, coefficients, time, break_time, break_mode, accumulator, work):
+                       terms, midpoint, breakable, coefficients, constants, time, break_time, break_mode,
+                       accumulator, work):
     """Bonds first … last − 1 in batches of ``BOND_BATCH``: load, advance (SIMD), store."""
     breaks = 0
     for start in range(first, last, BOND_BATCH):
         count = min(BOND_BATCH, last - start)
-        _load_bond_batch(start, count, positions, velocities, angular_velocities, bonds, frames, forces, terms,
-                         coefficients, breakable, work)
+        _load_bond_batch(start, count, positions, velocities, angular_velocities, bonds, frames, forces, constants,
+                         work)
         _advance_bond_batch(count, dt, midpoint, breakable, work)
         breaks += _store_bond_batch(start, count, positions, velocities, angular_velocities, dt, bonds, intact,
                                     frames, forces, terms, midpoint, breakable, coefficients, time, break_time,
@@ -583,7 +597,8 @@ def _update_bond_slice(first, last, positions, velocities, angular_velocities, d
 
 
 def _update_bonds(positions, velocities, angular_velocities, dt, bonds, intact, frames, forces, terms,
-                  midpoint, breakable, failure_coefficients, time, break_time, break_mode, accumulators, workspaces):
+                  midpoint, breakable, failure_coefficients, constants, time, break_time, break_mode, accumulators,
+                  workspaces):
     """Every intact bond, its end loads summed into ``accumulators`` (slices, n, 6); returns how many broke.
 
     The bonds are split into as many contiguous slices as there are accumulators, run in
@@ -595,8 +610,8 @@ def _update_bonds(positions, velocities, angular_velocities, dt, bonds, intact, 
     for s in prange(slices):
         first, last = _slice_bounds(bonds.shape[0], s, slices)
         broken += _update_bond_slice(first, last, positions, velocities, angular_velocities, dt, bonds, intact,
-                                     frames, forces, terms, midpoint, breakable, failure_coefficients, time,
-                                     break_time, break_mode, accumulators[s], workspaces[s])
+                                     frames, forces, terms, midpoint, breakable, failure_coefficients, constants,
+                                     time, break_time, break_mode, accumulators[s], workspaces[s])
     return broken
 
 
@@ -663,6 +678,7 @@ class BondForces:
         self.accumulators = np.zeros((max(1, numba.config.NUMBA_NUM_THREADS), state.n_particles, 6))
         self.workspaces = np.zeros((self.accumulators.shape[0], _BATCH_ROWS * BOND_BATCH))
         self.failure_coefficients = failure_coefficients(state.bond_radii, state.bond_strengths)
+        self.constants = batched_constants(state.bond_stiffness_terms, self.failure_coefficients)
         self.break_events = []
         self._logged = state.bond_break_mode > 0   # broken before this component existed: not logged
 
@@ -673,7 +689,7 @@ class BondForces:
         update = _update_bonds_parallel if self.parallel else _update_bonds_serial
         broken = update(state.positions, state.velocities, state.angular_velocities, float(dt), state.bonds,
                         state.bond_intact, state.bond_frames, state.bond_forces, state.bond_stiffness_terms,
-                        self.midpoint, self.breakable, self.failure_coefficients,
+                        self.midpoint, self.breakable, self.failure_coefficients, self.constants,
                         float(state.time), state.bond_break_time, state.bond_break_mode, self.accumulators,
                         self.workspaces)
         self._add_loads(forces, moments)

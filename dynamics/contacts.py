@@ -128,30 +128,31 @@ def row(array, i):
 
 
 @numba.njit(cache=True)
-def _pair_forces(pairs, excluded, positions, velocities, angular_velocities, radii, masses,
+def _pair_forces(pairs, candidates, positions, velocities, angular_velocities, radii, masses,
                  youngs_modulus, poisson_ratio, type_id, damping_table, friction_table,
                  rolling_table, tangential_displacement, dt, forces, moments,
                  overlaps, normal_forces, tangential_forces):
-    """Add the Hertz–Mindlin forces of all candidate pairs; update δ_t in place.
+    """Add the Hertz–Mindlin forces of the candidate pairs ``pairs[candidates]`` (those not held by
+    an intact bond); update δ_t in place.
 
-    Returns the index of the first non-excluded pair whose centres coincide (no normal), −1 if none.
+    Returns (index of the first visited pair whose centres coincide (no normal) or −1, the number
+    of touching pairs, the number of those pressed together (normal force > 0)).
     """
     coincident = -1
-    for p in range(pairs.shape[0]):
+    touching = 0
+    pressed = 0
+    for q in range(candidates.shape[0]):
+        p = candidates[q]
         a = pairs[p, 0]
         b = pairs[p, 1]
-        separated = excluded[p]
-        gx = gy = gz = distance = overlap = 0.0
-        if not separated:      # bonded pairs (most candidates) skip the geometry
-            gx = positions[b, 0] - positions[a, 0]
-            gy = positions[b, 1] - positions[a, 1]
-            gz = positions[b, 2] - positions[a, 2]
-            distance = math.sqrt(gx * gx + gy * gy + gz * gz)
-            overlap = radii[a] + radii[b] - distance
-            if distance == 0.0 and coincident < 0:
-                coincident = p
-            separated = overlap <= 0.0 or distance == 0.0
-        if separated:
+        gx = positions[b, 0] - positions[a, 0]
+        gy = positions[b, 1] - positions[a, 1]
+        gz = positions[b, 2] - positions[a, 2]
+        distance = math.sqrt(gx * gx + gy * gy + gz * gz)
+        overlap = radii[a] + radii[b] - distance
+        if distance == 0.0 and coincident < 0:
+            coincident = p
+        if overlap <= 0.0 or distance == 0.0:
             if overlaps[p] != 0.0 or normal_forces[p] != 0.0 or tangential_displacement[p, 0] != 0.0 \
                     or tangential_displacement[p, 1] != 0.0 or tangential_displacement[p, 2] != 0.0:
                 overlaps[p] = 0.0
@@ -197,7 +198,9 @@ def _pair_forces(pairs, excluded, positions, velocities, angular_velocities, rad
             tangential_forces[p, k] = tangential_force[k]
         overlaps[p] = overlap
         normal_forces[p] = normal_force
-    return coincident
+        touching += 1
+        pressed += normal_force > 0.0
+    return coincident, touching, pressed
 
 
 def check_particles_unchanged(state, n_particles, n_types, owner):
@@ -283,6 +286,7 @@ class HertzMindlinContacts:
         self._overlaps = np.zeros(0)
         self._normal_forces = np.zeros(0)
         self._tangential_forces = np.zeros((0, 3))
+        self._candidates = None            # the neighbour list's contact candidates last visited
         self.active_contacts = 0
         self.load_carrying_contacts = 0
 
@@ -309,10 +313,21 @@ class HertzMindlinContacts:
             self._overlaps = np.zeros(count)
             self._normal_forces = np.zeros(count)
             self._tangential_forces = np.zeros((count, 3))
-        excluded = self.neighbours.bonded_and_intact(state.bond_intact)
+            self._candidates = None
+        candidates = self.neighbours.contact_candidates(state.bond_intact)
+        if candidates is not self._candidates:
+            # pairs held by an intact bond keep no contact state: after a rebuild, check them all
+            # (the carried history may name a pair bonded since); else those no longer visited
+            if self._candidates is None:
+                stale = self.neighbours.bonded_and_intact(state.bond_intact)
+            else:
+                stale = np.setdiff1d(self._candidates, candidates, assume_unique=True)
+            for values in (self._overlaps, self._normal_forces, self._tangential_forces, self._history):
+                values[stale] = 0.0
+            self._candidates = candidates
         damping, friction, rolling = self._tables
-        coincident = _pair_forces(
-            self.neighbours.pairs, excluded, state.positions, state.velocities, state.angular_velocities,
+        coincident, touching, pressed = _pair_forces(
+            self.neighbours.pairs, candidates, state.positions, state.velocities, state.angular_velocities,
             state.radii, state.masses, state.youngs_modulus, state.poisson_ratio,
             np.asarray(state.type_id, np.int64), damping, friction, rolling, self._history, float(dt), forces,
             moments, self._overlaps, self._normal_forces, self._tangential_forces)
@@ -320,9 +335,7 @@ class HertzMindlinContacts:
             a, b = self.neighbours.pairs[coincident]
             raise ValueError(f"{self.name}: particles {a} and {b} sit at the same point {state.positions[a].tolist()}; "
                              "their contact normal is undefined")
-        active = self._overlaps > 0
-        self.active_contacts = int(np.count_nonzero(active))
-        self.load_carrying_contacts = int(np.count_nonzero(active & (self._normal_forces > 0)))
+        self.active_contacts, self.load_carrying_contacts = int(touching), int(pressed)
 
     def elastic_energy(self, state):
         """Σ 8/15 E* √r* δ_n^{5/2} over the active contacts of the last step (J): the normal Hertz energy.

@@ -3,7 +3,7 @@
 A pair (A, B), A < B, is a *candidate* when |P_B − P_A| < r_A + r_B + s (s = skin, m).
 The list stays valid — every pair that can touch is in it — until some particle has
 moved more than s/2 since the build; only then is it rebuilt. Pairs joined by an intact
-bond are masked per step (``bonded_and_intact``), so a bond that breaks between two
+bond are left out per step (``contact_candidates``), so a bond that breaks between two
 builds turns into an ordinary contact at once.
 """
 from __future__ import annotations
@@ -135,6 +135,19 @@ def bond_index_of_pairs(pairs, bonds, n_particles):
     return index
 
 
+@numba.njit(cache=True)
+def _unbonded_pairs(bond_index, bond_intact):
+    """Indices of the pairs p with no bond (bond_index[p] < 0) or a broken one."""
+    keep = np.empty(bond_index.shape[0], np.int64)
+    count = 0
+    for p in range(bond_index.shape[0]):
+        bond = bond_index[p]
+        if bond < 0 or not bond_intact[bond]:
+            keep[count] = p
+            count += 1
+    return keep[:count].copy()
+
+
 class NeighbourList:
     """Verlet list of candidate contact pairs, rebuilt only when a particle moved > skin/2."""
 
@@ -150,7 +163,7 @@ class NeighbourList:
         self._bonds = None
         self._radii_source = self._bonds_source = None
         self._excluded_key = None
-        self._excluded = np.zeros(0, bool)
+        self._candidates = np.zeros(0, np.int64)
 
     def invalidate(self):
         """Force a rebuild at the next ``update``."""
@@ -186,17 +199,22 @@ class NeighbourList:
         self.builds += 1
         return True
 
-    def bonded_and_intact(self, bond_intact):
-        """(p,) bool: candidate pairs joined by an intact bond (excluded from contact).
+    def contact_candidates(self, bond_intact):
+        """Indices (c,) int64 of the candidate pairs not joined by an intact bond: the pairs the
+        contact kernel visits.
 
-        Bonds only ever break, so the mask is recomputed only when the number of intact
-        bonds changed since the last call (or the list was rebuilt).
+        Bonds only ever break, so the list is recomputed only when the number of intact
+        bonds changed since the last call (or the list was rebuilt); it is a new array
+        exactly then.
         """
         bond_intact = np.asarray(bond_intact, bool)
         key = (len(bond_intact), int(np.count_nonzero(bond_intact)))
         if key != self._excluded_key:
-            excluded = np.zeros(len(self.pairs), bool)
-            bonded = self.bond_index >= 0
-            excluded[bonded] = bond_intact[self.bond_index[bonded]]
-            self._excluded, self._excluded_key = excluded, key
-        return self._excluded
+            self._candidates, self._excluded_key = _unbonded_pairs(self.bond_index, bond_intact), key
+        return self._candidates
+
+    def bonded_and_intact(self, bond_intact):
+        """(p,) bool: candidate pairs joined by an intact bond (excluded from contact)."""
+        excluded = np.ones(len(self.pairs), bool)
+        excluded[self.contact_candidates(bond_intact)] = False
+        return excluded

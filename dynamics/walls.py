@@ -56,13 +56,19 @@ def _wall_forces(touching, normals, overlaps, wall_velocity, velocities, angular
 
 
 @numba.njit(cache=True)
-def _plane_overlaps(positions, radii, point, normal):
-    """δ_n = r − (P − P₀)·n̂ for every particle (m)."""
+def _plane_contacts(positions, radii, point, normal):
+    """The particles that overlap the plane, δ_n = r − (P − P₀)·n̂ > 0: (indices, δ_n [m])."""
+    touching = np.empty(positions.shape[0], np.int64)
     overlaps = np.empty(positions.shape[0])
+    count = 0
     for i in range(positions.shape[0]):
-        overlaps[i] = radii[i] - ((positions[i, 0] - point[0]) * normal[0] + (positions[i, 1] - point[1]) * normal[1]
-                                  + (positions[i, 2] - point[2]) * normal[2])
-    return overlaps
+        overlap = radii[i] - ((positions[i, 0] - point[0]) * normal[0] + (positions[i, 1] - point[1]) * normal[1]
+                              + (positions[i, 2] - point[2]) * normal[2])
+        if overlap > 0.0:
+            touching[count] = i
+            overlaps[count] = overlap
+            count += 1
+    return touching[:count], overlaps[:count]
 
 
 @numba.njit(cache=True)
@@ -87,15 +93,17 @@ def _cylinder_overlaps(positions, radii, axis_point, axis_direction, radius):
 
 
 @numba.njit(cache=True)
-def _clear_history_except(tangential_displacement, touching):
-    """Zero δ_t of every particle not in ``touching`` (a contact that ended forgets its history)."""
-    keep = np.zeros(tangential_displacement.shape[0], np.bool_)
+def _clear_history_except(tangential_displacement, touching, previous, keep):
+    """Zero δ_t of the particles in ``previous`` (the only ones that may hold one) that are not in
+    ``touching``: a contact that ended forgets its history. ``keep`` (n,) is False on entry and exit."""
     for i in touching:
         keep[i] = True
-    for i in range(tangential_displacement.shape[0]):
+    for i in previous:
         if not keep[i]:
             for k in range(3):
                 tangential_displacement[i, k] = 0.0
+    for i in touching:
+        keep[i] = False
 
 
 def _per_type(value, n_types, what):
@@ -202,6 +210,9 @@ class _Wall:
             self._tangential_displacement[:] = 0.0
             self._tangential_displacement[particles] = values
             self._pending = None
+        # the particles whose δ_t may be nonzero (those touching at the last step), and a scratch mask
+        self._with_history = np.flatnonzero(np.any(self._tangential_displacement != 0.0, axis=1))
+        self._keep = np.zeros(n, np.bool_)
 
     def add_forces(self, state, dt, forces, moments):
         """Add wall contact forces (N) and moments (N m); record the force on the wall."""
@@ -211,7 +222,8 @@ class _Wall:
                                   f"wall {self.name!r}")
         touching, normals, overlaps = self._geometry(state.positions, state.radii)
         history = self._tangential_displacement
-        _clear_history_except(history, touching)
+        _clear_history_except(history, touching, self._with_history, self._keep)
+        self._with_history = touching
         damping, friction, rolling = self._tables
         force = _wall_forces(touching, normals, overlaps, np.asarray(self.velocity, float), state.velocities,
                              state.angular_velocities, state.radii, state.masses, state.youngs_modulus,
@@ -281,9 +293,8 @@ class PlaneWall(_Wall):
         return float(-self.force @ self.normal)
 
     def _geometry(self, positions, radii):
-        overlaps = _plane_overlaps(positions, radii, self.point, self.normal)
-        touching = np.flatnonzero(overlaps > 0)
-        return touching, np.ascontiguousarray(np.broadcast_to(-self.normal, (len(touching), 3))), overlaps[touching]
+        touching, overlaps = _plane_contacts(positions, radii, self.point, self.normal)
+        return touching, np.ascontiguousarray(np.broadcast_to(-self.normal, (len(touching), 3))), overlaps
 
     def before_step(self, state, dt):
         """Move the plane to its position at t + Δt, point ← point + v Δt, before the particles drift there."""

@@ -232,6 +232,25 @@ def test_intact_bonds_are_excluded_and_broken_bonds_become_contacts():
     assert contacts.active_contacts == 1
 
 
+def test_a_contact_that_gets_bonded_loses_its_tangential_history():
+    """Bonding two touching particles (a new bond array) clears their contact state; when the bond
+    breaks, the contact starts afresh, exactly like a contact that never slid."""
+    sliding = pair_state(1e-5, velocity_b=(0, 0.05, 0))
+    contacts = HertzMindlinContacts(ContactParameters(sliding_friction=1.0), skin=1e-4)
+    for _ in range(3):
+        one_step_forces(contacts, sliding)
+    assert np.abs(contacts._history).max() > 0
+    sliding.bonds, sliding.bond_intact = np.array([[0, 1]], np.int64), np.array([True])
+    forces, _ = one_step_forces(contacts, sliding)
+    assert np.all(forces == 0) and contacts.active_contacts == 0 and np.all(contacts._history == 0)
+    sliding.bond_intact[0] = False
+    resumed, _ = one_step_forces(contacts, sliding)
+    fresh, _ = one_step_forces(HertzMindlinContacts(ContactParameters(sliding_friction=1.0), skin=1e-4),
+                               pair_state(1e-5, velocity_b=(0, 0.05, 0)))
+    assert np.abs(fresh[1, 1]) > 0
+    np.testing.assert_array_equal(resumed, fresh)
+
+
 @pytest.mark.parametrize("bad, message", [
     (dict(restitution=0.0), "restitution"), (dict(restitution=1.5), "restitution"),
     (dict(sliding_friction=-0.1), "sliding_friction"), (dict(rolling_friction=np.nan), "rolling_friction"),

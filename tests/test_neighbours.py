@@ -82,6 +82,11 @@ def test_bond_index_marks_bonded_pairs_and_intact_ones_are_excluded():
     # the mask follows bonds that break (and heal) between rebuilds
     np.testing.assert_array_equal(neighbours.bonded_and_intact([False, False]), [False, False, False])
     np.testing.assert_array_equal(neighbours.bonded_and_intact([True, True]), [False, True, True])
+    # the contact kernel visits the complement, a new array only when the mask changed
+    candidates = neighbours.contact_candidates([True, True])
+    np.testing.assert_array_equal(candidates, [0])
+    assert neighbours.contact_candidates([True, True]) is candidates
+    np.testing.assert_array_equal(neighbours.contact_candidates([True, False]), [0, 1])
 
 
 def test_list_notices_bonds_changed_in_place_of_a_new_array():

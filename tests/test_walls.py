@@ -137,6 +137,27 @@ def test_particle_bounces_off_the_cylinder_with_restitution():
     np.testing.assert_allclose(state.velocities[0, 1:], 0, atol=1e-12)
 
 
+def test_a_particle_that_leaves_the_wall_forgets_its_tangential_history():
+    def touching_state():
+        return State.from_particles([[0, 0, 2e-3 - 1e-5], [0.1, 0, 2e-3 - 1e-5]], 2e-3, RHO, E_P, NU_P,
+                                    velocities=[[0.05, 0, 0], [0, 0.05, 0]])
+    state = touching_state()
+    wall = PlaneWall([0, 0, 0], [0, 0, 1], restitution=0.5, sliding_friction=0.5)
+    for _ in range(3):
+        one_step_forces(wall, state)
+    assert np.all(np.abs(wall._tangential_displacement).max(axis=1) > 0)
+    state.positions[0, 2] += 1e-4                         # particle 0 leaves, particle 1 keeps sliding
+    one_step_forces(wall, state)
+    assert wall.contacts == 1 and np.all(wall._tangential_displacement[0] == 0)
+    assert np.abs(wall._tangential_displacement[1]).max() > 0
+    state.positions[0, 2] -= 1e-4                         # … and comes back: a fresh contact
+    again, _ = one_step_forces(wall, state)
+    fresh, _ = one_step_forces(PlaneWall([0, 0, 0], [0, 0, 1], restitution=0.5, sliding_friction=0.5),
+                               touching_state())
+    assert abs(fresh[0, 0]) > 0
+    np.testing.assert_array_equal(again[0], fresh[0])
+
+
 def test_wall_history_checkpoint_round_trip():
     def scene():
         state = State.from_particles([[0, 0, 2e-3 - 1e-5]], 2e-3, RHO, E_P, NU_P, velocities=[[0.05, 0, 0]])

@@ -24,8 +24,6 @@ kernel applies its ten distinct nonzero terms. Each step, for each intact bond:
 """
 from __future__ import annotations
 
-import types
-
 import numba
 import numpy as np
 from numba import njit, prange
@@ -34,6 +32,7 @@ from bondframe import Frame
 from bondframe.element import bond_stresses, circular_bond_stiffness
 
 from .state import State
+from .threads import serial_and_parallel
 
 #: (row, column) of K holding each of the ten stiffness terms stored per bond:
 #: axial EA/L, torsion GJ/L, then per bending plane 12c/L³, ±6c/L², (4+Φ)c/L, (2−Φ)c/L.
@@ -459,18 +458,6 @@ def advance_orientations(orientations, angular_velocities, dt):
         orientations[p, 2], orientations[p, 3] = ny / norm, nz / norm
 
 
-def _serial_and_parallel(function):
-    """Two compilations of one kernel: serial (``prange`` runs as ``range``) and threaded.
-
-    The serial copy gets its own qualified name so numba's on-disk caches do not collide.
-    """
-    serial = types.FunctionType(function.__code__, function.__globals__, function.__name__ + "_serial",
-                                function.__defaults__, function.__closure__)
-    serial.__qualname__ = function.__qualname__ + "_serial"
-    return (njit(cache=True, error_model="numpy", fastmath={"contract", "arcp"})(serial),
-            njit(cache=True, parallel=True, error_model="numpy", fastmath={"contract", "arcp"})(function))
-
-
 @njit(cache=True, inline="always")
 def _load_bond_batch(first, count, positions, velocities, angular_velocities, bonds, frames, forces, constants,
                      work):
@@ -650,9 +637,10 @@ def _add_accumulated(accumulators, forces, moments):
             moments[p, a] += moment
 
 
-_update_bonds_serial, _update_bonds_parallel = _serial_and_parallel(_update_bonds)
-_add_accumulated_serial, _add_accumulated_parallel = _serial_and_parallel(_add_accumulated)
-_corotate_bonds_serial, _corotate_bonds_parallel = _serial_and_parallel(_corotate_bonds)
+_KERNEL_OPTIONS = dict(error_model="numpy", fastmath={"contract", "arcp"})
+_update_bonds_serial, _update_bonds_parallel = serial_and_parallel(_update_bonds, **_KERNEL_OPTIONS)
+_add_accumulated_serial, _add_accumulated_parallel = serial_and_parallel(_add_accumulated, **_KERNEL_OPTIONS)
+_corotate_bonds_serial, _corotate_bonds_parallel = serial_and_parallel(_corotate_bonds, **_KERNEL_OPTIONS)
 
 
 class BondForces:

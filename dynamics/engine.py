@@ -12,7 +12,8 @@ import warnings
 
 import numpy as np
 
-from .integrate import drift, half_kick, kinetic_energy
+from . import integrate
+from .integrate import kinetic_energy
 from .timestep import TimeStepError, gershgorin_time_step, state_rayleigh_time_step
 
 
@@ -67,6 +68,10 @@ class Engine:
         self.check_every = int(check_every)
         self.blowup_factor = float(blowup_factor)
         n = state.n_particles
+        threaded = n >= integrate.PARALLEL_PARTICLES
+        self._half_kick = integrate.half_kick_parallel if threaded else integrate.half_kick_serial
+        self._drift = integrate.drift_parallel if threaded else integrate.drift_serial
+        self._external_loads = integrate.external_loads_parallel if threaded else integrate.external_loads_serial
         self.forces = np.zeros((n, 3))
         self.moments = np.zeros((n, 3))
         self.seconds = {name: 0.0 for name in names}
@@ -83,8 +88,7 @@ class Engine:
     def evaluate_forces(self, dt):
         """Resultant forces and moments: external loads plus every component (in order)."""
         state, forces, moments = self.state, self.forces, self.moments
-        forces[:] = state.external_force[:, :3]
-        moments[:] = state.external_force[:, 3:]
+        self._external_loads(state.external_force, forces, moments)
         for component in self.components:
             start = clock.perf_counter()
             component.add_forces(state, dt, forces, moments)
@@ -97,16 +101,16 @@ class Engine:
             if hasattr(component, "before_step"):
                 component.before_step(state, dt)
         start = clock.perf_counter()
-        half_kick(state.velocities, state.angular_velocities, self.forces, self.moments, state.masses,
-                  state.rotary_inertias, state.fixed, state.prescribed_velocity, 0.5 * dt)
-        drift(state.positions, state.velocities, state.angular_velocities, state.accumulated_rotations, dt)
+        self._half_kick(state.velocities, state.angular_velocities, self.forces, self.moments, state.masses,
+                        state.rotary_inertias, state.fixed, state.prescribed_velocity, 0.5 * dt)
+        self._drift(state.positions, state.velocities, state.angular_velocities, state.accumulated_rotations, dt)
         state.time += dt
         state.step += 1
         self.seconds["integration"] += clock.perf_counter() - start
         self.evaluate_forces(dt)
         start = clock.perf_counter()
-        half_kick(state.velocities, state.angular_velocities, self.forces, self.moments, state.masses,
-                  state.rotary_inertias, state.fixed, state.prescribed_velocity, 0.5 * dt)
+        self._half_kick(state.velocities, state.angular_velocities, self.forces, self.moments, state.masses,
+                        state.rotary_inertias, state.fixed, state.prescribed_velocity, 0.5 * dt)
         self.seconds["integration"] += clock.perf_counter() - start
         for component in self.components:
             if hasattr(component, "after_step"):

@@ -11,14 +11,18 @@ increments. A fixed DOF is held at its prescribed velocity after every kick.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import prange
+
+from .threads import serial_and_parallel
+
+#: Threaded integration from this many particles on (below, thread start-up costs more).
+PARALLEL_PARTICLES = 5000
 
 
-@njit(cache=True)
-def half_kick(velocities, angular_velocities, forces, moments, masses, rotary_inertias,
-              fixed, prescribed_velocity, half_step):
+def _half_kick(velocities, angular_velocities, forces, moments, masses, rotary_inertias,
+               fixed, prescribed_velocity, half_step):
     """V += F/m · Δt/2, ω += M/I_p · Δt/2 in place; fixed DOFs take their prescribed velocity."""
-    for i in range(velocities.shape[0]):
+    for i in prange(velocities.shape[0]):
         inverse_mass = half_step / masses[i]
         inverse_inertia = half_step / rotary_inertias[i]
         for a in range(3):
@@ -32,13 +36,25 @@ def half_kick(velocities, angular_velocities, forces, moments, masses, rotary_in
                 angular_velocities[i, a] += moments[i, a] * inverse_inertia
 
 
-@njit(cache=True)
-def drift(positions, velocities, angular_velocities, accumulated_rotations, time_step):
+def _drift(positions, velocities, angular_velocities, accumulated_rotations, time_step):
     """P += V Δt, θ_acc += ω Δt in place."""
-    for i in range(positions.shape[0]):
+    for i in prange(positions.shape[0]):
         for a in range(3):
             positions[i, a] += velocities[i, a] * time_step
             accumulated_rotations[i, a] += angular_velocities[i, a] * time_step
+
+
+def _external_loads(external_force, forces, moments):
+    """forces ← external_force[:, :3], moments ← external_force[:, 3:] (the start of a force evaluation)."""
+    for i in prange(forces.shape[0]):
+        for a in range(3):
+            forces[i, a] = external_force[i, a]
+            moments[i, a] = external_force[i, 3 + a]
+
+
+half_kick_serial, half_kick_parallel = serial_and_parallel(_half_kick)
+drift_serial, drift_parallel = serial_and_parallel(_drift)
+external_loads_serial, external_loads_parallel = serial_and_parallel(_external_loads)
 
 
 def kinetic_energy(state) -> float:

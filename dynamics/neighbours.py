@@ -137,15 +137,17 @@ def bond_index_of_pairs(pairs, bonds, n_particles):
 
 @numba.njit(cache=True)
 def _unbonded_pairs(bond_index, bond_intact):
-    """Indices of the pairs p with no bond (bond_index[p] < 0) or a broken one."""
-    keep = np.empty(bond_index.shape[0], np.int64)
+    """Indices of the pairs p with no bond (bond_index[p] < 0) or a broken one (count, then fill)."""
     count = 0
     for p in range(bond_index.shape[0]):
-        bond = bond_index[p]
-        if bond < 0 or not bond_intact[bond]:
+        count += bond_index[p] < 0 or not bond_intact[bond_index[p]]
+    keep = np.empty(count, np.int64)
+    count = 0
+    for p in range(bond_index.shape[0]):
+        if bond_index[p] < 0 or not bond_intact[bond_index[p]]:
             keep[count] = p
             count += 1
-    return keep[:count].copy()
+    return keep
 
 
 class NeighbourList:

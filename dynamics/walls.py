@@ -55,20 +55,31 @@ def _wall_forces(touching, normals, overlaps, wall_velocity, velocities, angular
     return wall_force
 
 
+@numba.njit(cache=True, inline="always")
+def _plane_overlap(positions, radii, point, normal, i):
+    """δ_n = r − (P − P₀)·n̂ of particle i (m)."""
+    return radii[i] - ((positions[i, 0] - point[0]) * normal[0] + (positions[i, 1] - point[1]) * normal[1]
+                       + (positions[i, 2] - point[2]) * normal[2])
+
+
 @numba.njit(cache=True)
 def _plane_contacts(positions, radii, point, normal):
-    """The particles that overlap the plane, δ_n = r − (P − P₀)·n̂ > 0: (indices, δ_n [m])."""
-    touching = np.empty(positions.shape[0], np.int64)
-    overlaps = np.empty(positions.shape[0])
+    """The particles that overlap the plane (δ_n > 0): (indices, δ_n [m]).
+
+    Two passes (count, then fill) so that only the few touching particles are allocated."""
     count = 0
     for i in range(positions.shape[0]):
-        overlap = radii[i] - ((positions[i, 0] - point[0]) * normal[0] + (positions[i, 1] - point[1]) * normal[1]
-                              + (positions[i, 2] - point[2]) * normal[2])
+        count += _plane_overlap(positions, radii, point, normal, i) > 0.0
+    touching = np.empty(count, np.int64)
+    overlaps = np.empty(count)
+    count = 0
+    for i in range(positions.shape[0]):
+        overlap = _plane_overlap(positions, radii, point, normal, i)
         if overlap > 0.0:
             touching[count] = i
             overlaps[count] = overlap
             count += 1
-    return touching[:count], overlaps[:count]
+    return touching, overlaps
 
 
 @numba.njit(cache=True)

@@ -89,6 +89,25 @@ def test_bond_index_marks_bonded_pairs_and_intact_ones_are_excluded():
     np.testing.assert_array_equal(neighbours.contact_candidates([True, False]), [0, 1])
 
 
+def test_contact_candidates_follow_bonds_breaking_in_batches_as_a_full_recount_does():
+    rng = np.random.default_rng(8)
+    positions = rng.uniform(0.0, 6.0, (300, 3))
+    radii = np.full(300, 0.5)
+    neighbours = NeighbourList(0.1)
+    neighbours.update(positions, radii, np.zeros((0, 2), np.int64))
+    bonds = neighbours.pairs[::2].copy()                          # every other touching pair is bonded
+    bonds = np.vstack([bonds, [[0, 299], [1, 298]]])              # and two far-apart bonds (no candidate)
+    neighbours.update(positions, radii, bonds)
+    intact = np.ones(len(bonds), bool)
+    for broken in ([], [len(bonds) - 1], [0, 3, 5], list(range(10, 40)), [len(bonds) - 2, 1]):
+        intact[broken] = False
+        expected = np.flatnonzero((neighbours.bond_index < 0) | ~intact[np.maximum(neighbours.bond_index, 0)])
+        np.testing.assert_array_equal(neighbours.contact_candidates(intact), expected)
+    intact[[0, 3]] = True                                         # mended bonds: recounted in full
+    expected = np.flatnonzero((neighbours.bond_index < 0) | ~intact[np.maximum(neighbours.bond_index, 0)])
+    np.testing.assert_array_equal(neighbours.contact_candidates(intact.copy()), expected)
+
+
 def test_list_notices_bonds_changed_in_place_of_a_new_array():
     positions = np.array([[0, 0, 0], [1.9, 0, 0], [3.8, 0, 0]], float)
     neighbours = NeighbourList(0.05)

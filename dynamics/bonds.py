@@ -19,6 +19,9 @@ kernel applies its ten distinct nonzero terms. Each step, for each intact bond:
    the scene is breakable; a broken bond applies no force from this step on;
    otherwise −Tᵀ F is applied to the two particles.
 
+The kernel advances the bonds in batches of ``BOND_BATCH`` whose arithmetic is vectorised
+(SIMD); docs/dynamics.md, "Speed", describes the layout.
+
 ``CorotationalBondForces`` is the corotational total-deformation cross-check of SPEC 3.3
 (same K, same step 5): exact for rigid motions, it agrees with the incremental scheme.
 """
@@ -152,8 +155,9 @@ def failure_coefficients(radii, strengths):
 
 def batched_constants(terms, coefficients):
     """The per-bond constants in the batch kernel's layout: (batches, 16 × BOND_BATCH), batch q
-    holding for bonds 32q … 32q + 31 the ten stiffness terms then the six failure coefficients,
-    row by row (a bond's lane is its index mod BOND_BATCH; lanes past the last bond are 0)."""
+    holding, for its BOND_BATCH bonds from q × BOND_BATCH on, the ten stiffness terms then the
+    six failure coefficients, row by row (a bond's lane is its index mod BOND_BATCH; lanes
+    past the last bond are 0)."""
     m = terms.shape[0]
     batches = -(-m // BOND_BATCH)
     block = np.zeros((batches * BOND_BATCH, _CONSTANT_ROWS))

@@ -676,6 +676,7 @@ class BondForces:
 
     def add_forces(self, state: State, dt, forces, moments):
         """Advance every intact bond by one increment and add its loads to ``forces``, ``moments``."""
+        self._check_sizes(state)
         if state.n_bonds == 0:
             return
         update = _update_bonds_parallel if self.parallel else _update_bonds_serial
@@ -687,6 +688,13 @@ class BondForces:
         self._add_loads(forces, moments)
         if broken:
             self._record(state)
+
+    def _check_sizes(self, state):
+        """The per-bond and per-particle arrays sized at construction must still fit the state."""
+        if state.n_bonds != len(self.failure_coefficients) or state.n_particles != self.accumulators.shape[1]:
+            raise ValueError(f"{self.name}: the state has {state.n_bonds} bonds and {state.n_particles} particles, "
+                             f"the component was set up for {len(self.failure_coefficients)} and "
+                             f"{self.accumulators.shape[1]}; create it again after attach_bonds")
 
     def _add_loads(self, forces, moments):
         """Move the accumulated end loads into ``forces`` and ``moments`` (and zero the accumulators)."""
@@ -731,6 +739,7 @@ class CorotationalBondForces(BondForces):
 
     def add_forces(self, state: State, dt, forces, moments):
         """Advance the orientations by ω Δt, evaluate every intact bond and add its loads."""
+        self._check_sizes(state)
         if dt > 0:
             advance_orientations(self.orientations, state.angular_velocities, float(dt))
         if state.n_bonds == 0:

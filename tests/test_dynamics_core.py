@@ -171,6 +171,16 @@ def test_batched_kernel_matches_the_libm_reference_bond_by_bond(increment_frame)
         np.testing.assert_allclose(mine, theirs, rtol=0, atol=1e-13 * np.abs(theirs).max())
 
 
+def test_bond_component_refuses_a_state_rebonded_after_it_was_created():
+    state = two_particles()
+    component = BondForces(state)
+    component.add_forces(state, 0.0, np.zeros((2, 3)), np.zeros((2, 3)))
+    bigger = State.from_particles([[0, 0, 0], [0.3, 0, 0], [0.6, 0, 0]], 0.1, 1000.0, 1e9, 0.3)
+    attach_bonds(bigger, [[0, 1], [1, 2]], 200e9, 0.3)
+    with pytest.raises(ValueError, match="2 bonds and 3 particles.*set up for 1 and 2"):
+        component.add_forces(bigger, 0.0, np.zeros((3, 3)), np.zeros((3, 3)))
+
+
 def test_series_cos_sin_of_the_batch_kernel_are_exact_to_round_off():
     """``_incremental_update`` with series=True against libm for a spin up to SERIES_SPIN_LIMIT:
     with no other motion the new ŷ is (cos φ, sin φ) in the old (ŷ, ẑ) plane."""

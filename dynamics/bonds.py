@@ -315,7 +315,7 @@ def _failure_mode(f1, f2, f3, f4, f5, f6, f10, f11, coefficients):
 
 @njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
 def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces, terms,
-                 midpoint, breakable, failure_coefficients, time, break_time, break_mode):
+                 midpoint, breakable, failure_coefficients):
     """One bond, steps 1–5 of SPEC 3.3 with libm cos/sin; returns ``_finish_bond``'s result.
 
     The reference for the batched kernel, and its path for bonds spinning faster than
@@ -334,14 +334,14 @@ def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames
          terms[b, 8], terms[b, 9]), dt, midpoint, False)
     f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz, _ = update
     return _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz,
-                        forces, frames, breakable, failure_coefficients, time, break_time, break_mode)
+                        forces, frames, breakable, failure_coefficients)
 
 
 @njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
 def _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz,
-                 forces, frames, breakable, failure_coefficients, time, break_time, break_mode):
+                 forces, frames, breakable, failure_coefficients):
     """Step 5 of SPEC 3.3 from the α-end forces f0…f5 and the current frame: store F and the
-    frame, check the strengths; returns (1 if the bond broke else 0, its nine end loads)."""
+    frame, check the strengths; returns (failure mode, 0 if it holds; its nine end loads)."""
     ends = _beta_end_and_loads(f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz)
     f6, f7, f8, f9, f10, f11 = ends[0], ends[1], ends[2], ends[3], ends[4], ends[5]
     forces[b, 0], forces[b, 1], forces[b, 2], forces[b, 3] = f0, f1, f2, f3
@@ -350,40 +350,43 @@ def _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz
     frames[b, 0, 0], frames[b, 0, 1], frames[b, 0, 2] = xnx, xny, xnz
     frames[b, 1, 0], frames[b, 1, 1], frames[b, 1, 2] = ynx, yny, ynz
     frames[b, 2, 0], frames[b, 2, 1], frames[b, 2, 2] = znx, zny, znz
-    broke = 0
+    mode = 0
     if breakable:
         c = failure_coefficients
         mode = _failure_mode(f1, f2, f3, f4, f5, f6, f10, f11,
                              (c[b, 0], c[b, 1], c[b, 2], c[b, 3], c[b, 4], c[b, 5]))
-        if mode:
-            break_mode[b] = mode
-            break_time[b] = time
-            broke = 1
-    return (broke, ends[6], ends[7], ends[8], ends[9], ends[10], ends[11], ends[12], ends[13], ends[14])
+    return (mode, ends[6], ends[7], ends[8], ends[9], ends[10], ends[11], ends[12], ends[13], ends[14])
 
 
 @njit(cache=True, inline="always")
-def _apply_bond_result(b, result, bonds, intact, accumulator):
-    """Act on ``_finish_bond``'s result for bond b: if it broke, mark it broken and return 1;
-    else add its end loads (``result[1:]``: force on α, moment on α, moment on β; the force on
-    β is minus the force on α) to rows i, j of the (n, 6) force–moment accumulator, return 0."""
+def _add_end_loads(accumulator, i, j, f0, f1, f2, m0, m1, m2, n0, n1, n2):
+    """Add a bond's end loads to rows i, j of the (n, 6) force–moment accumulator: force f and
+    moment m on α, minus f and moment n on β."""
+    accumulator[i, 0] += f0
+    accumulator[i, 1] += f1
+    accumulator[i, 2] += f2
+    accumulator[i, 3] += m0
+    accumulator[i, 4] += m1
+    accumulator[i, 5] += m2
+    accumulator[j, 0] -= f0
+    accumulator[j, 1] -= f1
+    accumulator[j, 2] -= f2
+    accumulator[j, 3] += n0
+    accumulator[j, 4] += n1
+    accumulator[j, 5] += n2
+
+
+@njit(cache=True, inline="always")
+def _settle_bond(b, result, bonds, intact, time, break_time, break_mode, accumulator):
+    """Act on ``_finish_bond``'s result (failure mode, nine end loads) for bond b: a broken bond is
+    marked broken at ``time`` and 1 returned; else its loads go to the accumulator, 0 returned."""
     if result[0]:
+        break_mode[b] = result[0]
+        break_time[b] = time
         intact[b] = False
         return 1
-    i = bonds[b, 0]
-    j = bonds[b, 1]
-    accumulator[i, 0] += result[1]
-    accumulator[i, 1] += result[2]
-    accumulator[i, 2] += result[3]
-    accumulator[i, 3] += result[4]
-    accumulator[i, 4] += result[5]
-    accumulator[i, 5] += result[6]
-    accumulator[j, 0] -= result[1]
-    accumulator[j, 1] -= result[2]
-    accumulator[j, 2] -= result[3]
-    accumulator[j, 3] += result[7]
-    accumulator[j, 4] += result[8]
-    accumulator[j, 5] += result[9]
+    _add_end_loads(accumulator, bonds[b, 0], bonds[b, 1], result[1], result[2], result[3], result[4], result[5],
+                   result[6], result[7], result[8], result[9])
     return 0
 
 
@@ -412,7 +415,7 @@ def _dot(a, bx, by, bz):
 
 @njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
 def _corotated_bond(b, positions, orientations, bonds, reference_frames, reference_lengths, frames, forces,
-                    terms, breakable, failure_coefficients, time, break_time, break_mode):
+                    terms, breakable, failure_coefficients):
     """Total-deformation variant: F = K u with u measured in the corotated frame (x̂ along the
     chord, ŷ from the mean of the two ends' material ŷ); returns ``_finish_bond``'s result."""
     i, j, length, xx, xy, xz = _chord(b, positions, bonds)
@@ -438,7 +441,7 @@ def _corotated_bond(b, positions, orientations, bonds, reference_frames, referen
     f4 = terms[b, 8] * ta_y + terms[b, 9] * tb_y
     f5 = terms[b, 4] * ta_z + terms[b, 5] * tb_z
     return _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xx, xy, xz, yx, yy, yz, zx, zy, zz,
-                        forces, frames, breakable, failure_coefficients, time, break_time, break_mode)
+                        forces, frames, breakable, failure_coefficients)
 
 
 @njit(cache=True)
@@ -544,8 +547,9 @@ def _store_bond_batch(first, count, positions, velocities, angular_velocities, d
             continue
         if abs(work[_SPIN * n + lane]) > SERIES_SPIN_LIMIT:
             result = _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces,
-                                  terms, midpoint, breakable, coefficients, time, break_time, break_mode)
-            breaks += _apply_bond_result(b, result, bonds, intact, accumulator)
+                                  terms, midpoint, breakable, coefficients)
+            breaks += _settle_bond(b, result, bonds, intact, time, break_time, break_mode,
+                                   accumulator)
             continue
         for a in range(3):
             for e in range(3):
@@ -559,14 +563,10 @@ def _store_bond_batch(first, count, positions, velocities, angular_velocities, d
             intact[b] = False
             breaks += 1
             continue
-        i = bonds[b, 0]
-        j = bonds[b, 1]
         o = _LOADS * n + lane
-        for a in range(3):
-            accumulator[i, a] += work[o + a * n]
-            accumulator[i, 3 + a] += work[o + (3 + a) * n]
-            accumulator[j, a] -= work[o + a * n]
-            accumulator[j, 3 + a] += work[o + (6 + a) * n]
+        _add_end_loads(accumulator, bonds[b, 0], bonds[b, 1], work[o], work[o + n], work[o + 2 * n],
+                       work[o + 3 * n], work[o + 4 * n], work[o + 5 * n], work[o + 6 * n], work[o + 7 * n],
+                       work[o + 8 * n])
     return breaks
 
 
@@ -618,10 +618,26 @@ def _corotate_bonds(positions, orientations, bonds, intact, reference_frames, re
         for b in range(first, last):
             if intact[b]:
                 result = _corotated_bond(b, positions, orientations, bonds, reference_frames, reference_lengths,
-                                         frames, forces, terms, breakable, failure_coefficients, time,
-                                         break_time, break_mode)
-                count += _apply_bond_result(b, result, bonds, intact, accumulator)
+                                         frames, forces, terms, breakable, failure_coefficients)
+                count += _settle_bond(b, result, bonds, intact, time, break_time, break_mode,
+                                      accumulator)
         broken += count
+    return broken
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract", "arcp"})
+def update_bonds_one_by_one(positions, velocities, angular_velocities, dt, bonds, intact, frames, forces, terms,
+                            midpoint, breakable, failure_coefficients, time, break_time, break_mode, accumulator):
+    """The reference for the batch kernel: every intact bond in turn by ``_update_bond`` (libm
+    cos/sin, no batches, one thread), end loads added to the (n, 6) ``accumulator``; returns how
+    many broke. Same arguments as the batch driver, with one accumulator."""
+    broken = 0
+    for b in range(bonds.shape[0]):
+        if intact[b]:
+            result = _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces, terms,
+                                  midpoint, breakable, failure_coefficients)
+            broken += _settle_bond(b, result, bonds, intact, time, break_time, break_mode,
+                                   accumulator)
     return broken
 
 

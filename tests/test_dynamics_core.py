@@ -116,25 +116,6 @@ def test_serial_and_parallel_kernels_agree_bit_for_bit_for_every_thread_count():
         np.testing.assert_array_equal(states[0].angular_velocities, state.angular_velocities)
 
 
-@numba.njit
-def _libm_reference(state_arrays, dt, midpoint, breakable, coefficients, time, accumulator):
-    """The bond update one bond at a time with ``_update_bond`` (libm cos/sin, no batches)."""
-    positions, velocities, omegas, bonds, intact, frames, forces, terms, break_time, break_mode = state_arrays
-    broken = 0
-    for b in range(bonds.shape[0]):
-        if intact[b]:
-            result = bond_kernels._update_bond(b, positions, velocities, omegas, dt, bonds, frames, forces, terms,
-                                               midpoint, breakable, coefficients, time, break_time, break_mode)
-            broken += bond_kernels._apply_bond_result(b, result, bonds, intact, accumulator)
-    return broken
-
-
-def _kernel_arrays(state):
-    return (state.positions, state.velocities, state.angular_velocities, state.bonds, state.bond_intact,
-            state.bond_frames, state.bond_forces, state.bond_stiffness_terms, state.bond_break_time,
-            state.bond_break_mode)
-
-
 @pytest.mark.parametrize("increment_frame", ["midpoint", "previous"])
 def test_batched_kernel_matches_the_libm_reference_bond_by_bond(increment_frame):
     """The SIMD batch kernel (series cos/sin) against ``_update_bond`` run bond by bond: F, frames and
@@ -156,8 +137,11 @@ def test_batched_kernel_matches_the_libm_reference_bond_by_bond(increment_frame)
     load = np.zeros((state.n_particles, 3)), np.zeros((state.n_particles, 3))
     component.add_forces(batched, dt, *load)
     accumulator = np.zeros((state.n_particles, 6))
-    broken = _libm_reference(_kernel_arrays(reference), dt, component.midpoint, True,
-                             component.failure_coefficients, float(state.time), accumulator)
+    r = reference
+    broken = bond_kernels.update_bonds_one_by_one(
+        r.positions, r.velocities, r.angular_velocities, dt, r.bonds, r.bond_intact, r.bond_frames, r.bond_forces,
+        r.bond_stiffness_terms, component.midpoint, True, component.failure_coefficients, float(r.time),
+        r.bond_break_time, r.bond_break_mode, accumulator)
     axes = reference.bond_frames[:, 0] + state.bond_frames[:, 0]
     axes /= np.linalg.norm(axes, axis=1, keepdims=True)
     spin = 0.5 * np.einsum("mk,mk->m", state.angular_velocities[state.bonds].sum(axis=1), axes) * dt

@@ -164,7 +164,6 @@ class NeighbourList:
         self._radii = None
         self._bonds = None
         self._radii_source = self._bonds_source = None
-        self._excluded_key = None
         self._candidates = np.zeros(0, np.int64)
         self._intact_seen = None             # bond_intact when the candidates were last updated
         self._pair_of_bond = None            # candidate pair of each bond (−1: none)
@@ -199,7 +198,7 @@ class NeighbourList:
         self._bonds = np.array(bonds, np.int64).reshape(-1, 2)
         # the arrays themselves, so an unchanged scene skips the element-wise comparison
         self._radii_source, self._bonds_source = radii, bonds
-        self._excluded_key = self._intact_seen = None
+        self._intact_seen = None
         self.builds += 1
         return True
 
@@ -207,16 +206,18 @@ class NeighbourList:
         """Indices (c,) int64 of the candidate pairs not joined by an intact bond: the pairs the
         contact kernel visits.
 
-        The list changes only when the number of intact bonds does; then the pairs of the
-        bonds that broke since the last call are added (a bond that was mended, or a rebuilt
-        list, is recomputed in full). A changed list is a new array.
+        The bonds whose ``bond_intact`` changed since the last call are found by comparison;
+        the pairs of those that broke are added. A mended bond or a rebuilt list recounts in
+        full. A changed list is a new array; an unchanged one is the same array.
         """
         bond_intact = np.asarray(bond_intact, bool)
-        key = (len(bond_intact), int(np.count_nonzero(bond_intact)))
-        if key == self._excluded_key:
-            return self._candidates
         seen = self._intact_seen
-        changed = np.flatnonzero(seen != bond_intact) if seen is not None and len(seen) == len(bond_intact) else None
+        if seen is None or len(seen) != len(bond_intact):
+            changed = None
+        else:
+            changed = np.flatnonzero(seen != bond_intact)
+            if changed.size == 0:
+                return self._candidates
         if changed is None or bond_intact[changed].any():
             self._candidates = _unbonded_pairs(self.bond_index, bond_intact)
             self._intact_seen = bond_intact.copy()
@@ -229,7 +230,6 @@ class NeighbourList:
             if opened.size:
                 self._candidates = np.union1d(self._candidates, opened)
             self._intact_seen[changed] = False
-        self._excluded_key = key
         return self._candidates
 
     def bonded_and_intact(self, bond_intact):

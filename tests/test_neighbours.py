@@ -106,6 +106,9 @@ def test_contact_candidates_follow_bonds_breaking_in_batches_as_a_full_recount_d
     intact[[0, 3]] = True                                         # mended bonds: recounted in full
     expected = np.flatnonzero((neighbours.bond_index < 0) | ~intact[np.maximum(neighbours.bond_index, 0)])
     np.testing.assert_array_equal(neighbours.contact_candidates(intact.copy()), expected)
+    intact[[0, 5]] = False, True                                  # one breaks, one mends: same count
+    expected = np.flatnonzero((neighbours.bond_index < 0) | ~intact[np.maximum(neighbours.bond_index, 0)])
+    np.testing.assert_array_equal(neighbours.contact_candidates(intact), expected)
 
 
 def test_list_notices_bonds_changed_in_place_of_a_new_array():

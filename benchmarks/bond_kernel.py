@@ -1,0 +1,98 @@
+"""The bond kernel alone: SIMD batches against the bond-by-bond libm reference → JSON on stdout.
+
+Scene: the reference specimen of ``dynamic_throughput.py`` (jittered FCC lattice, or
+``--packing file.txt`` with columns x y z r [m], e.g. the LAMMPS kit's packing), run 20 steps
+so that the bonds carry forces. Then one bond update (``BondForces.add_forces``, including the
+summing of the per-slice accumulators) is timed for:
+
+- ``reference``: ``dynamics.bonds.update_bonds_one_by_one``, every bond in turn with libm
+  cos/sin on one thread (the scalar kernel the batch kernel is tested against);
+- ``batch_serial``: the batch kernel compiled without threads;
+- ``batch_threads_K``: the threaded batch kernel on K threads.
+
+Each variant works on its own copy of the state; the variants take turns, ``--repeats``
+rounds of ``--calls`` calls, and the median per call is reported (ratios in one invocation
+are what to compare: the machine is shared).
+Usage: python benchmarks/bond_kernel.py [--particles 20000] [--packing file.txt] [--threads 1 2]
+"""
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import os
+import platform
+import time
+
+import numba
+import numpy as np
+
+from dynamic_throughput import build, lattice_specimen
+from dynamics.bonds import BondForces, update_bonds_one_by_one
+
+
+def reference_update(state, component, dt):
+    """One bond update of ``state`` by the libm reference, loads added like ``BondForces``."""
+    accumulator = component.accumulators[0]
+    update_bonds_one_by_one(state.positions, state.velocities, state.angular_velocities, dt, state.bonds,
+                            state.bond_intact, state.bond_frames, state.bond_forces, state.bond_stiffness_terms,
+                            component.midpoint, component.breakable, component.failure_coefficients,
+                            float(state.time), state.bond_break_time, state.bond_break_mode, accumulator)
+    component._add_loads(np.zeros((state.n_particles, 3)), np.zeros((state.n_particles, 3)))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--particles", type=int, default=20000)
+    parser.add_argument("--packing", default=None, help="text file with columns x y z r [m]")
+    parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    parser.add_argument("--calls", type=int, default=20)
+    parser.add_argument("--repeats", type=int, default=9)
+    args = parser.parse_args()
+    if args.packing:
+        specimen = np.loadtxt(args.packing)
+        positions, radii, source = specimen[:, :3], specimen[:, 3], f"packing {args.packing}"
+    else:
+        positions, radii = lattice_specimen(args.particles)
+        source = "jittered FCC lattice of dynamic_throughput.py"
+    engine = build(positions, radii)
+    engine.run(20)
+    dt = engine.time_step
+    forces = np.zeros((engine.state.n_particles, 3))
+    moments = np.zeros_like(forces)
+    variants = {}
+    for name, parallel, threads in ([("reference", False, 1), ("batch_serial", False, 1)]
+                                    + [(f"batch_threads_{k}", True, k) for k in args.threads]):
+        state = copy.deepcopy(engine.state)
+        component = BondForces(state, parallel=parallel)
+        if name == "reference":
+            call = (lambda s, c: lambda: reference_update(s, c, dt))(state, component)
+        else:
+            call = (lambda s, c: lambda: c.add_forces(s, dt, forces, moments))(state, component)
+        variants[name] = (threads, call)
+    times = {name: [] for name in variants}
+    for threads, call in variants.values():          # compile and warm
+        numba.set_num_threads(threads)
+        call()
+    for _ in range(args.repeats):
+        for name, (threads, call) in variants.items():
+            numba.set_num_threads(threads)
+            start = time.perf_counter()
+            for _ in range(args.calls):
+                call()
+            times[name].append((time.perf_counter() - start) / args.calls)
+    median = {name: float(np.median(values)) for name, values in times.items()}
+    bonds = engine.state.n_bonds
+    out = {"benchmark": "bond_kernel", "scene": source, "machine": {
+        "platform": platform.platform(), "cpus": os.cpu_count(), "numba": numba.__version__,
+        "numpy": np.__version__, "load_average": os.getloadavg()},
+        "particles": engine.state.n_particles, "bonds": bonds, "calls_per_repeat": args.calls,
+        "repeats": args.repeats,
+        "seconds_per_update": median,
+        "bond_updates_per_s": {name: bonds / seconds for name, seconds in median.items()},
+        "speed_up_over_reference": {name: median["reference"] / seconds for name, seconds in median.items()}}
+    print(json.dumps(out, indent=2))
+
+
+if __name__ == "__main__":
+    main()

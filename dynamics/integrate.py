@@ -15,7 +15,8 @@ from numba import prange
 
 from .threads import serial_and_parallel
 
-#: Threaded integration from this many particles on (below, thread start-up costs more).
+#: Threaded integration from this many particles on (a round figure: these kernels do little work
+#: per particle, so for small scenes starting the threads would cost more than it saves).
 PARALLEL_PARTICLES = 5000
 
 

@@ -193,6 +193,39 @@ def test_constant_force_and_gravity_are_integrated_exactly():
     np.testing.assert_allclose(state.positions[1], [1.0, 0.5 * t, -0.5 * 9.81 * t**2], rtol=1e-12)
 
 
+def test_threaded_integration_kernels_equal_the_serial_ones_and_the_formulas():
+    """half kick, drift and the external-load copy: threaded = serial bit for bit, and both = the
+    SPEC 3.1 formulas written with NumPy (fixed DOFs take their prescribed velocity)."""
+    from dynamics import integrate
+
+    rng = np.random.default_rng(3)
+    n = integrate.PARALLEL_PARTICLES + 7
+    masses, inertias = rng.uniform(1.0, 2.0, n), rng.uniform(0.1, 0.2, n)
+    forces, moments, prescribed = rng.normal(size=(n, 3)), rng.normal(size=(n, 3)), rng.normal(size=(n, 6))
+    fixed = rng.random((n, 6)) < 0.1
+    start = [rng.normal(size=(n, 3)) for _ in range(4)]                  # V, ω, P, θ_acc
+    results = []
+    for kick, drift in ((integrate.half_kick_serial, integrate.drift_serial),
+                        (integrate.half_kick_parallel, integrate.drift_parallel)):
+        velocities, omegas, positions, rotations = (a.copy() for a in start)
+        kick(velocities, omegas, forces, moments, masses, inertias, fixed, prescribed, 0.25)
+        drift(positions, velocities, omegas, rotations, 0.5)
+        results.append((velocities, omegas, positions, rotations))
+    for serial, threaded in zip(*results):
+        np.testing.assert_array_equal(serial, threaded)
+    velocities = np.where(fixed[:, :3], prescribed[:, :3], start[0] + forces * (0.25 / masses)[:, None])
+    omegas = np.where(fixed[:, 3:], prescribed[:, 3:], start[1] + moments * (0.25 / inertias)[:, None])
+    np.testing.assert_allclose(results[0][0], velocities, rtol=1e-15)
+    np.testing.assert_allclose(results[0][1], omegas, rtol=1e-15)
+    np.testing.assert_allclose(results[0][2], start[2] + velocities * 0.5, rtol=1e-15)
+    np.testing.assert_allclose(results[0][3], start[3] + omegas * 0.5, rtol=1e-15)
+    external = rng.normal(size=(n, 6))
+    for copy_loads in (integrate.external_loads_serial, integrate.external_loads_parallel):
+        copy_loads(external, forces, moments)
+        np.testing.assert_array_equal(forces, external[:, :3])
+        np.testing.assert_array_equal(moments, external[:, 3:])
+
+
 def test_cundall_damping_hand_values():
     forces, moments = np.array([[2.0, -3.0, 4.0]]), np.array([[1.0, 1.0, -1.0]])
     state = State.from_particles([[0, 0, 0]], 0.1, 1.0, 1e9, 0.3, velocities=[[1.0, 1.0, 0.0]],

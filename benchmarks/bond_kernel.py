@@ -35,7 +35,7 @@ def reference_update(state, component, dt):
     """One bond update of ``state`` by the libm reference, loads added like ``BondForces``."""
     accumulator = component.accumulators[0]
     update_bonds_one_by_one(state.positions, state.velocities, state.angular_velocities, dt, state.bonds,
-                            state.bond_intact, state.bond_frames, state.bond_forces, state.bond_stiffness_terms,
+                            state.bond_intact, state.bond_axes, state.bond_alpha_forces, state.bond_stiffness_terms,
                             component.midpoint, component.breakable, component.failure_coefficients,
                             float(state.time), state.bond_break_time, state.bond_break_mode, accumulator)
     component._add_loads(np.zeros((state.n_particles, 3)), np.zeros((state.n_particles, 3)))

@@ -30,12 +30,12 @@ def kernel_seconds(state, parallel, repeats=50):
     """Wall seconds of one bond-kernel call (serial or threaded), after a warm-up call."""
     component = BondForces(state, parallel=parallel)
     forces, moments = np.zeros((state.n_particles, 3)), np.zeros((state.n_particles, 3))
-    saved = state.bond_forces.copy(), state.bond_frames.copy()
+    saved = state.bond_alpha_forces.copy(), state.bond_axes.copy()
     component.add_forces(state, 0.0, forces, moments)
     start = time.perf_counter()
     for _ in range(repeats):
         component.add_forces(state, 0.0, forces, moments)
-    state.bond_forces[:], state.bond_frames[:] = saved
+    state.bond_alpha_forces[:], state.bond_axes[:] = saved
     return (time.perf_counter() - start) / repeats
 
 

@@ -6,7 +6,8 @@
 >>> engine = Engine(state, [BondForces(state)], time_step)
 >>> engine.run(1000)
 """
-from .bonds import BondForces, CorotationalBondForces, attach_bonds, bond_strain_energy
+from .bonds import (BondForces, CorotationalBondForces, attach_bonds, bond_end_forces, bond_strain_energy,
+                    local_frames)
 from .damping import CundallDamping
 from .engine import BlowUpError, Engine, relax
 from .integrate import Gravity, angular_momentum, kinetic_energy, linear_momentum
@@ -16,7 +17,8 @@ from .strengths import BondStrengths, bond_strengths
 from .timestep import TimeStepError, exact_time_step, gershgorin_time_step, time_step_estimates
 
 __all__ = [
-    "State", "BREAK_MODES", "attach_bonds", "BondForces", "CorotationalBondForces", "bond_strain_energy", "CundallDamping", "Gravity",
+    "State", "BREAK_MODES", "attach_bonds", "BondForces", "CorotationalBondForces", "bond_end_forces",
+    "local_frames", "bond_strain_energy", "CundallDamping", "Gravity",
     "Engine", "relax", "BlowUpError", "TimeStepError", "kinetic_energy", "linear_momentum", "angular_momentum",
     "bond_strengths", "BondStrengths", "exact_time_step", "gershgorin_time_step", "time_step_estimates",
     "RunOutput", "save_checkpoint", "load_checkpoint", "write_vtu",

@@ -2,7 +2,7 @@
 
 The local stiffness K comes from ``bondframe`` (``Frame.local_stiffness``, i.e.
 ``bondframe.element.bond_local_stiffness``) once, at bond creation; the per-step
-kernel applies its ten distinct nonzero terms. Each step, for each intact bond:
+kernel applies its six distinct nonzero terms. Each step, for each intact bond:
 
 1. increments Δd = V Δt, Δθ = ω Δt of both particles (V, ω at mid-step);
 2. Δu = blockdiag(γ…) Δu_g with γ the mid-step frame (the average of the previous
@@ -19,8 +19,10 @@ kernel applies its ten distinct nonzero terms. Each step, for each intact bond:
    the scene is breakable; a broken bond applies no force from this step on;
    otherwise −Tᵀ F is applied to the two particles.
 
-The kernel advances the bonds in batches of ``BOND_BATCH`` whose arithmetic is vectorised
-(SIMD); docs/dynamics.md, "Speed", describes the layout.
+A bond stores only what the next step needs: x̂, ŷ (``State.bond_axes``; ẑ = x̂ × ŷ), the
+α-end forces (``State.bond_alpha_forces``; ``bond_end_forces`` rebuilds all twelve by step 5)
+and the six distinct stiffness terms. The kernel advances the bonds in batches of
+``BOND_BATCH`` whose arithmetic is vectorised (SIMD); docs/dynamics.md, "Speed", describes it.
 
 ``CorotationalBondForces`` is the corotational total-deformation cross-check of SPEC 3.3
 (same K, same step 5): exact for rigid motions, it agrees with the incremental scheme.
@@ -37,16 +39,17 @@ from bondframe.element import bond_stresses, circular_bond_stiffness
 from .state import State
 from .threads import serial_and_parallel
 
-#: (row, column) of K holding each of the ten stiffness terms stored per bond:
-#: axial EA/L, torsion GJ/L, then per bending plane 12c/L³, ±6c/L², (4+Φ)c/L, (2−Φ)c/L.
-STIFFNESS_TERM_ENTRIES = ((0, 0), (3, 3), (1, 1), (1, 5), (5, 5), (5, 11),
-                          (2, 2), (2, 4), (4, 4), (4, 10))
+#: (row, column) of K holding each of the six stiffness terms stored per bond (a circular
+#: section bends alike in both planes): axial EA/L, torsion GJ/L, then 12c/L³, 6c/L², (4+Φ)c/L,
+#: (2−Φ)c/L of the x̂–ŷ plane.
+STIFFNESS_TERM_ENTRIES = ((0, 0), (3, 3), (1, 1), (1, 5), (5, 5), (5, 11))
 
 #: Every other nonzero of the upper triangle of K (SPEC 1): (row, column, term, sign).
 DEPENDENT_ENTRIES = ((0, 6, 0, -1), (6, 6, 0, 1), (3, 9, 1, -1), (9, 9, 1, 1),
                      (1, 7, 2, -1), (7, 7, 2, 1), (1, 11, 3, 1), (5, 7, 3, -1), (7, 11, 3, -1),
-                     (11, 11, 4, 1), (2, 8, 6, -1), (8, 8, 6, 1), (2, 10, 7, 1), (4, 8, 7, -1),
-                     (8, 10, 7, -1), (10, 10, 8, 1))
+                     (11, 11, 4, 1), (2, 2, 2, 1), (2, 4, 3, -1), (4, 4, 4, 1), (4, 10, 5, 1),
+                     (2, 8, 2, -1), (8, 8, 2, 1), (2, 10, 3, -1), (4, 8, 3, 1), (8, 10, 3, 1),
+                     (10, 10, 4, 1))
 
 #: Serial kernels below this many bonds (thread start-up costs more than it saves).
 PARALLEL_THRESHOLD = 4000
@@ -62,14 +65,15 @@ SERIES_SPIN_LIMIT = 0.1
 
 # rows of a batch work buffer (each BOND_BATCH long): inputs, then outputs written in place
 _CHORD, _VELOCITY, _OMEGA_A, _OMEGA_B = 0, 3, 6, 9          # P_j − P_i, V_i − V_j, ω_i, ω_j
-_FRAME, _FORCE, _TERMS, _COEFFICIENTS = 12, 21, 33, 43      # frame (9, → new), F (6 in, 12 out), K terms, c
-_CONSTANT_ROWS = 16                                         # the terms and coefficients rows, one block
-_LOADS, _MODE, _SPIN = 49, 58, 59                           # nine end loads, failure mode, φ
-_BATCH_ROWS = 60
+_AXES, _FORCE, _TERMS, _COEFFICIENTS = 12, 18, 24, 30       # x̂ ŷ (→ new), F_α (→ new), K terms, c
+_CONSTANT_ROWS = 12                                         # the terms and coefficients rows, one block
+_LOADS, _MODE, _SPIN = 36, 45, 46                           # nine end loads, failure mode, φ
+_BATCH_ROWS = 47
 
 
 def stiffness_terms(local_stiffness):
-    """The ten terms (m, 10) of local matrices (m, 12, 12); ValueError if K breaks the SPEC 1 pattern."""
+    """The six terms (m, 6) of local matrices (m, 12, 12); ValueError if K breaks the pattern of a
+    circular Timoshenko bond (SPEC 1)."""
     K = np.asarray(local_stiffness, float)
     rows, cols = np.array(STIFFNESS_TERM_ENTRIES).T
     terms = np.ascontiguousarray(K[:, rows, cols])
@@ -117,9 +121,9 @@ def attach_bonds(state: State, pairs, youngs_modulus, poisson_ratio, *, radius=N
     m = frame.n_bonds
     state.bonds = frame.bonds
     state.bond_intact = np.ones(m, bool)
-    state.bond_frames = frame.frames()
-    state.bond_forces = np.zeros((m, 12))
-    state.bond_stiffness_terms = stiffness_terms(frame.local_stiffness()) if m else np.zeros((0, 10))
+    state.bond_axes = np.ascontiguousarray(frame.frames()[:, :2])
+    state.bond_alpha_forces = np.zeros((m, 6))
+    state.bond_stiffness_terms = stiffness_terms(frame.local_stiffness()) if m else np.zeros((0, 6))
     state.bond_lengths = frame.lengths
     state.bond_radii = frame.radius
     state.bond_youngs_modulus = frame.youngs_modulus
@@ -154,16 +158,38 @@ def failure_coefficients(radii, strengths):
 
 
 def batched_constants(terms, coefficients):
-    """The per-bond constants in the batch kernel's layout: (batches, 16 × BOND_BATCH), batch q
-    holding, for its BOND_BATCH bonds from q × BOND_BATCH on, the ten stiffness terms then the
+    """The per-bond constants in the batch kernel's layout: (batches, 12 × BOND_BATCH), batch q
+    holding, for its BOND_BATCH bonds from q × BOND_BATCH on, the six stiffness terms then the
     six failure coefficients, row by row (a bond's lane is its index mod BOND_BATCH; lanes
     past the last bond are 0)."""
     m = terms.shape[0]
     batches = -(-m // BOND_BATCH)
     block = np.zeros((batches * BOND_BATCH, _CONSTANT_ROWS))
-    block[:m, :10], block[:m, 10:] = terms, coefficients
+    block[:m, :6], block[:m, 6:] = terms, coefficients
     return np.ascontiguousarray(block.reshape(batches, BOND_BATCH, _CONSTANT_ROWS).transpose(0, 2, 1)
                                 ).reshape(batches, _CONSTANT_ROWS * BOND_BATCH)
+
+
+def local_frames(state: State) -> np.ndarray:
+    """(m, 3, 3) local frames, rows x̂, ŷ, ẑ = x̂ × ŷ, from the stored axes ``state.bond_axes``."""
+    x, y = state.bond_axes[:, 0], state.bond_axes[:, 1]
+    return np.stack([x, y, np.cross(x, y)], axis=1)
+
+
+def bond_end_forces(state: State) -> np.ndarray:
+    """(m, 12) local end forces F_α, M_α, F_β, M_β, in the order of bondframe's ``bond_forces``.
+
+    The state stores the α end (``bond_alpha_forces``); the β end follows from equilibrium at the
+    current length L = |P_β − P_α| (SPEC 3.3 step 5): F_β = −F_α, M_βx = −M_αx,
+    M_βy = −M_αy + L F_βz, M_βz = −M_αz − L F_βy. For an intact bond these are the forces of the
+    last update; a broken bond keeps the α-end forces it broke with.
+    """
+    alpha = state.bond_alpha_forces
+    length = np.linalg.norm(state.positions[state.bonds[:, 1]] - state.positions[state.bonds[:, 0]], axis=1)
+    beta = -alpha
+    beta[:, 4] += length * beta[:, 2]
+    beta[:, 5] -= length * beta[:, 1]
+    return np.concatenate([alpha, beta], axis=1)
 
 
 def bond_strain_energy(state: State) -> float:
@@ -174,13 +200,13 @@ def bond_strain_energy(state: State) -> float:
     K = circular_bond_stiffness(state.bond_lengths[intact], state.bond_radii[intact],
                                 state.bond_youngs_modulus[intact], state.bond_poisson_ratio[intact],
                                 state.bond_shear_factor[intact])
-    f_beta = state.bond_forces[intact, 6:]
+    f_beta = bond_end_forces(state)[intact, 6:]
     return float(0.5 * np.einsum("mi,mi->", f_beta, np.linalg.solve(K[:, 6:, 6:], f_beta[..., None])[..., 0]))
 
 
 def utilisation(state: State) -> np.ndarray:
     """Stress / strength (m, 3) of every bond for tension, compression, shear (SPEC 1)."""
-    stresses = bond_stresses(state.bond_forces, state.bond_radii)
+    stresses = bond_stresses(bond_end_forces(state), state.bond_radii)
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.stack(stresses, axis=1) / state.bond_strengths
     return np.where(np.isfinite(state.bond_strengths), ratio, 0.0)
@@ -210,12 +236,12 @@ def _complete_frame(xx, xy, xz, yx, yy, yz):
 
 
 @njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
-def _incremental_update(rx, ry, rz, vx, vy, vz, wax, way, waz, wbx, wby, wbz, frame, force, terms, dt, midpoint,
+def _incremental_update(rx, ry, rz, vx, vy, vz, wax, way, waz, wbx, wby, wbz, axes, force, terms, dt, midpoint,
                         series):
     """Steps 1–4 of SPEC 3.3 for one bond, from plain numbers (no array access).
 
-    r = P_j − P_i, v = V_i − V_j, ω_A, ω_B; ``frame`` the previous (x̂, ŷ, ẑ) as nine numbers,
-    ``force`` the previous α-end forces F₀…F₅, ``terms`` the ten stiffness terms. ``series``
+    r = P_j − P_i, v = V_i − V_j, ω_A, ω_B; ``axes`` the previous x̂, ŷ as six numbers (ẑ = x̂ × ŷ),
+    ``force`` the previous α-end forces F₀…F₅, ``terms`` the six stiffness terms. ``series``
     evaluates cos, sin of the axial spin φ by their Taylor series to φ¹⁰, φ¹¹ (exact to
     round-off for |φ| ≤ ``SERIES_SPIN_LIMIT``; a loop without libm calls vectorises), else
     by libm. Returns (F₀…F₅ new, current length L, new x̂, ŷ, ẑ, φ).
@@ -223,7 +249,7 @@ def _incremental_update(rx, ry, rz, vx, vy, vz, wax, way, waz, wbx, wby, wbz, fr
     length = np.sqrt(rx * rx + ry * ry + rz * rz)
     inverse = 1.0 / length
     xnx, xny, xnz = rx * inverse, ry * inverse, rz * inverse
-    xox, xoy, xoz, yox, yoy, yoz, zox, zoy, zoz = frame
+    xox, xoy, xoz, yox, yoy, yoz = axes
     # minimal rotation x̂_old → x̂_new applied to ŷ_old (Rodrigues with k = x̂_old × x̂_new)
     c = xox * xnx + xoy * xny + xoz * xnz
     kx = xoy * xnz - xoz * xny
@@ -256,7 +282,7 @@ def _incremental_update(rx, ry, rz, vx, vy, vz, wax, way, waz, wbx, wby, wbz, fr
     else:
         xmx, xmy, xmz = xox, xoy, xoz
         ymx, ymy, ymz = yox, yoy, yoz
-        zmx, zmy, zmz = zox, zoy, zoz
+        zmx, zmy, zmz = xoy * yoz - xoz * yoy, xoz * yox - xox * yoz, xox * yoy - xoy * yox
     # local increments: relative translation α − β and end rotations
     vx, vy, vz = vx * dt, vy * dt, vz * dt
     du_x = vx * xmx + vy * xmy + vz * xmz
@@ -270,12 +296,12 @@ def _incremental_update(rx, ry, rz, vx, vy, vz, wax, way, waz, wbx, wby, wbz, fr
     tb_x = bx * xmx + by * xmy + bz * xmz
     tb_y = bx * ymx + by * ymy + bz * ymz
     tb_z = bx * zmx + by * zmy + bz * zmz
-    # ΔF = K Δu on the six independent end forces of α
+    # ΔF = K Δu on the six independent end forces of α (the x̂–ẑ plane's coupling term is −terms[3])
     f0 = force[0] + terms[0] * du_x
     f1 = force[1] + terms[2] * du_y + terms[3] * (ta_z + tb_z)
-    f2 = force[2] + terms[6] * du_z + terms[7] * (ta_y + tb_y)
+    f2 = force[2] + terms[2] * du_z - terms[3] * (ta_y + tb_y)
     f3 = force[3] + terms[1] * (ta_x - tb_x)
-    f4 = force[4] + terms[7] * du_z + terms[8] * ta_y + terms[9] * tb_y
+    f4 = force[4] - terms[3] * du_z + terms[4] * ta_y + terms[5] * tb_y
     f5 = force[5] + terms[3] * du_y + terms[4] * ta_z + terms[5] * tb_z
     return (f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz, spin)
 
@@ -314,7 +340,7 @@ def _failure_mode(f1, f2, f3, f4, f5, f6, f10, f11, coefficients):
 
 
 @njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
-def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces, terms,
+def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, axes, forces, terms,
                  midpoint, breakable, failure_coefficients):
     """One bond, steps 1–5 of SPEC 3.3 with libm cos/sin; returns ``_finish_bond``'s result.
 
@@ -322,38 +348,34 @@ def _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames
     ``SERIES_SPIN_LIMIT`` per step."""
     i = bonds[b, 0]
     j = bonds[b, 1]
-    g = frames
+    g = axes
     update = _incremental_update(
         positions[j, 0] - positions[i, 0], positions[j, 1] - positions[i, 1], positions[j, 2] - positions[i, 2],
         velocities[i, 0] - velocities[j, 0], velocities[i, 1] - velocities[j, 1], velocities[i, 2] - velocities[j, 2],
         angular_velocities[i, 0], angular_velocities[i, 1], angular_velocities[i, 2],
         angular_velocities[j, 0], angular_velocities[j, 1], angular_velocities[j, 2],
-        (g[b, 0, 0], g[b, 0, 1], g[b, 0, 2], g[b, 1, 0], g[b, 1, 1], g[b, 1, 2], g[b, 2, 0], g[b, 2, 1], g[b, 2, 2]),
+        (g[b, 0, 0], g[b, 0, 1], g[b, 0, 2], g[b, 1, 0], g[b, 1, 1], g[b, 1, 2]),
         (forces[b, 0], forces[b, 1], forces[b, 2], forces[b, 3], forces[b, 4], forces[b, 5]),
-        (terms[b, 0], terms[b, 1], terms[b, 2], terms[b, 3], terms[b, 4], terms[b, 5], terms[b, 6], terms[b, 7],
-         terms[b, 8], terms[b, 9]), dt, midpoint, False)
+        (terms[b, 0], terms[b, 1], terms[b, 2], terms[b, 3], terms[b, 4], terms[b, 5]), dt, midpoint, False)
     f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz, _ = update
     return _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz,
-                        forces, frames, breakable, failure_coefficients)
+                        forces, axes, breakable, failure_coefficients)
 
 
 @njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
 def _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz,
-                 forces, frames, breakable, failure_coefficients):
-    """Step 5 of SPEC 3.3 from the α-end forces f0…f5 and the current frame: store F and the
-    frame, check the strengths; returns (failure mode, 0 if it holds; its nine end loads)."""
+                 forces, axes, breakable, failure_coefficients):
+    """Step 5 of SPEC 3.3 from the α-end forces f0…f5 and the current frame: store F_α and x̂, ŷ,
+    check the strengths; returns (failure mode, 0 if it holds; its nine end loads)."""
     ends = _beta_end_and_loads(f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz)
-    f6, f7, f8, f9, f10, f11 = ends[0], ends[1], ends[2], ends[3], ends[4], ends[5]
-    forces[b, 0], forces[b, 1], forces[b, 2], forces[b, 3] = f0, f1, f2, f3
-    forces[b, 4], forces[b, 5], forces[b, 6], forces[b, 7] = f4, f5, f6, f7
-    forces[b, 8], forces[b, 9], forces[b, 10], forces[b, 11] = f8, f9, f10, f11
-    frames[b, 0, 0], frames[b, 0, 1], frames[b, 0, 2] = xnx, xny, xnz
-    frames[b, 1, 0], frames[b, 1, 1], frames[b, 1, 2] = ynx, yny, ynz
-    frames[b, 2, 0], frames[b, 2, 1], frames[b, 2, 2] = znx, zny, znz
+    forces[b, 0], forces[b, 1], forces[b, 2] = f0, f1, f2
+    forces[b, 3], forces[b, 4], forces[b, 5] = f3, f4, f5
+    axes[b, 0, 0], axes[b, 0, 1], axes[b, 0, 2] = xnx, xny, xnz
+    axes[b, 1, 0], axes[b, 1, 1], axes[b, 1, 2] = ynx, yny, ynz
     mode = 0
     if breakable:
         c = failure_coefficients
-        mode = _failure_mode(f1, f2, f3, f4, f5, f6, f10, f11,
+        mode = _failure_mode(f1, f2, f3, f4, f5, ends[0], ends[4], ends[5],
                              (c[b, 0], c[b, 1], c[b, 2], c[b, 3], c[b, 4], c[b, 5]))
     return (mode, ends[6], ends[7], ends[8], ends[9], ends[10], ends[11], ends[12], ends[13], ends[14])
 
@@ -414,7 +436,7 @@ def _dot(a, bx, by, bz):
 
 
 @njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
-def _corotated_bond(b, positions, orientations, bonds, reference_frames, reference_lengths, frames, forces,
+def _corotated_bond(b, positions, orientations, bonds, reference_frames, reference_lengths, axes, forces,
                     terms, breakable, failure_coefficients):
     """Total-deformation variant: F = K u with u measured in the corotated frame (x̂ along the
     chord, ŷ from the mean of the two ends' material ŷ); returns ``_finish_bond``'s result."""
@@ -436,12 +458,12 @@ def _corotated_bond(b, positions, orientations, bonds, reference_frames, referen
     tb_z = 0.5 * (_dot(bx, yx, yy, yz) - _dot(by, xx, xy, xz))
     f0 = -terms[b, 0] * (length - reference_lengths[b])
     f1 = terms[b, 3] * (ta_z + tb_z)
-    f2 = terms[b, 7] * (ta_y + tb_y)
+    f2 = -terms[b, 3] * (ta_y + tb_y)
     f3 = terms[b, 1] * (ta_x - tb_x)
-    f4 = terms[b, 8] * ta_y + terms[b, 9] * tb_y
+    f4 = terms[b, 4] * ta_y + terms[b, 5] * tb_y
     f5 = terms[b, 4] * ta_z + terms[b, 5] * tb_z
     return _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xx, xy, xz, yx, yy, yz, zx, zy, zz,
-                        forces, frames, breakable, failure_coefficients)
+                        forces, axes, breakable, failure_coefficients)
 
 
 @njit(cache=True)
@@ -466,7 +488,7 @@ def advance_orientations(orientations, angular_velocities, dt):
 
 
 @njit(cache=True, inline="always")
-def _load_bond_batch(first, count, positions, velocities, angular_velocities, bonds, frames, forces, constants,
+def _load_bond_batch(first, count, positions, velocities, angular_velocities, bonds, axes, forces, constants,
                      work):
     """Copy the inputs of bonds first … first + count − 1 (first a multiple of BOND_BATCH) into the
     rows of ``work``, one lane per bond; the constants are one block of ``batched_constants``."""
@@ -481,16 +503,16 @@ def _load_bond_batch(first, count, positions, velocities, angular_velocities, bo
             work[(_VELOCITY + a) * n + lane] = velocities[i, a] - velocities[j, a]
             work[(_OMEGA_A + a) * n + lane] = angular_velocities[i, a]
             work[(_OMEGA_B + a) * n + lane] = angular_velocities[j, a]
-            for e in range(3):
-                work[(_FRAME + 3 * a + e) * n + lane] = frames[b, a, e]
+            work[(_AXES + a) * n + lane] = axes[b, 0, a]
+            work[(_AXES + 3 + a) * n + lane] = axes[b, 1, a]
         for k in range(6):
             work[(_FORCE + k) * n + lane] = forces[b, k]
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract", "arcp"})
 def _advance_bond_batch(count, dt, midpoint, breakable, work):
-    """SPEC 3.3 steps 1–5 for the ``count`` lanes of ``work``: new frame and F (12) in place,
-    the nine end loads, the failure mode (0 = holds) and the axial spin φ. Reads and writes
+    """SPEC 3.3 steps 1–5 for the ``count`` lanes of ``work``: new x̂, ŷ and F_α in place, the
+    nine end loads, the failure mode (0 = holds) and the axial spin φ. Reads and writes
     ``work`` only, at fixed row offsets, so LLVM vectorises the loop (series cos/sin)."""
     n = BOND_BATCH
     for lane in range(count):
@@ -498,17 +520,16 @@ def _advance_bond_batch(count, dt, midpoint, breakable, work):
         v = _VELOCITY * n + lane
         wa = _OMEGA_A * n + lane
         wb = _OMEGA_B * n + lane
-        g = _FRAME * n + lane
+        g = _AXES * n + lane
         f = _FORCE * n + lane
         t = _TERMS * n + lane
         update = _incremental_update(
             work[r], work[r + n], work[r + 2 * n], work[v], work[v + n], work[v + 2 * n],
             work[wa], work[wa + n], work[wa + 2 * n], work[wb], work[wb + n], work[wb + 2 * n],
-            (work[g], work[g + n], work[g + 2 * n], work[g + 3 * n], work[g + 4 * n], work[g + 5 * n],
-             work[g + 6 * n], work[g + 7 * n], work[g + 8 * n]),
+            (work[g], work[g + n], work[g + 2 * n], work[g + 3 * n], work[g + 4 * n], work[g + 5 * n]),
             (work[f], work[f + n], work[f + 2 * n], work[f + 3 * n], work[f + 4 * n], work[f + 5 * n]),
-            (work[t], work[t + n], work[t + 2 * n], work[t + 3 * n], work[t + 4 * n], work[t + 5 * n],
-             work[t + 6 * n], work[t + 7 * n], work[t + 8 * n], work[t + 9 * n]), dt, midpoint, True)
+            (work[t], work[t + n], work[t + 2 * n], work[t + 3 * n], work[t + 4 * n], work[t + 5 * n]),
+            dt, midpoint, True)
         f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz, spin = update
         ends = _beta_end_and_loads(f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz, znx, zny, znz)
         mode = 0
@@ -519,24 +540,20 @@ def _advance_bond_batch(count, dt, midpoint, breakable, work):
                                   work[k + 5 * n]))
         work[g], work[g + n], work[g + 2 * n] = xnx, xny, xnz
         work[g + 3 * n], work[g + 4 * n], work[g + 5 * n] = ynx, yny, ynz
-        work[g + 6 * n], work[g + 7 * n], work[g + 8 * n] = znx, zny, znz
-        work[f], work[f + n], work[f + 2 * n], work[f + 3 * n] = f0, f1, f2, f3
-        work[f + 4 * n], work[f + 5 * n] = f4, f5
-        f6, f7, f8, f9, f10, f11, l0, l1, l2, l3, l4, l5, l6, l7, l8 = ends
-        work[f + 6 * n], work[f + 7 * n], work[f + 8 * n] = f6, f7, f8
-        work[f + 9 * n], work[f + 10 * n], work[f + 11 * n] = f9, f10, f11
+        work[f], work[f + n], work[f + 2 * n] = f0, f1, f2
+        work[f + 3 * n], work[f + 4 * n], work[f + 5 * n] = f3, f4, f5
         o = _LOADS * n + lane
-        work[o], work[o + n], work[o + 2 * n] = l0, l1, l2
-        work[o + 3 * n], work[o + 4 * n], work[o + 5 * n] = l3, l4, l5
-        work[o + 6 * n], work[o + 7 * n], work[o + 8 * n] = l6, l7, l8
+        work[o], work[o + n], work[o + 2 * n] = ends[6], ends[7], ends[8]
+        work[o + 3 * n], work[o + 4 * n], work[o + 5 * n] = ends[9], ends[10], ends[11]
+        work[o + 6 * n], work[o + 7 * n], work[o + 8 * n] = ends[12], ends[13], ends[14]
         work[_MODE * n + lane] = mode
         work[_SPIN * n + lane] = spin
 
 
 @njit(cache=True, inline="always")
-def _store_bond_batch(first, count, positions, velocities, angular_velocities, dt, bonds, intact, frames, forces,
+def _store_bond_batch(first, count, positions, velocities, angular_velocities, dt, bonds, intact, axes, forces,
                       terms, midpoint, breakable, coefficients, time, break_time, break_mode, accumulator, work):
-    """Write the batch's results back for its intact bonds: frame and F; then mark the broken
+    """Write the batch's results back for its intact bonds: x̂, ŷ and F_α; then mark the broken
     ones, add the others' end loads to ``accumulator``; a lane with |φ| > ``SERIES_SPIN_LIMIT``
     is redone by ``_update_bond``. Returns how many bonds broke."""
     n = BOND_BATCH
@@ -546,15 +563,15 @@ def _store_bond_batch(first, count, positions, velocities, angular_velocities, d
         if not intact[b]:
             continue
         if abs(work[_SPIN * n + lane]) > SERIES_SPIN_LIMIT:
-            result = _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces,
+            result = _update_bond(b, positions, velocities, angular_velocities, dt, bonds, axes, forces,
                                   terms, midpoint, breakable, coefficients)
             breaks += _settle_bond(b, result, bonds, intact, time, break_time, break_mode,
                                    accumulator)
             continue
         for a in range(3):
-            for e in range(3):
-                frames[b, a, e] = work[(_FRAME + 3 * a + e) * n + lane]
-        for k in range(12):
+            axes[b, 0, a] = work[(_AXES + a) * n + lane]
+            axes[b, 1, a] = work[(_AXES + 3 + a) * n + lane]
+        for k in range(6):
             forces[b, k] = work[(_FORCE + k) * n + lane]
         mode = int(work[_MODE * n + lane])
         if mode:
@@ -571,23 +588,23 @@ def _store_bond_batch(first, count, positions, velocities, angular_velocities, d
 
 
 @njit(cache=True)
-def _update_bond_slice(first, last, positions, velocities, angular_velocities, dt, bonds, intact, frames, forces,
+def _update_bond_slice(first, last, positions, velocities, angular_velocities, dt, bonds, intact, axes, forces,
                        terms, midpoint, breakable, coefficients, constants, time, break_time, break_mode,
                        accumulator, work):
     """Bonds first … last − 1 in batches of ``BOND_BATCH``: load, advance (SIMD), store."""
     breaks = 0
     for start in range(first, last, BOND_BATCH):
         count = min(BOND_BATCH, last - start)
-        _load_bond_batch(start, count, positions, velocities, angular_velocities, bonds, frames, forces, constants,
+        _load_bond_batch(start, count, positions, velocities, angular_velocities, bonds, axes, forces, constants,
                          work)
         _advance_bond_batch(count, dt, midpoint, breakable, work)
         breaks += _store_bond_batch(start, count, positions, velocities, angular_velocities, dt, bonds, intact,
-                                    frames, forces, terms, midpoint, breakable, coefficients, time, break_time,
+                                    axes, forces, terms, midpoint, breakable, coefficients, time, break_time,
                                     break_mode, accumulator, work)
     return breaks
 
 
-def _update_bonds(positions, velocities, angular_velocities, dt, bonds, intact, frames, forces, terms,
+def _update_bonds(positions, velocities, angular_velocities, dt, bonds, intact, axes, forces, terms,
                   midpoint, breakable, failure_coefficients, constants, time, break_time, break_mode, accumulators,
                   workspaces):
     """Every intact bond, its end loads summed into ``accumulators`` (slices, n, 6); returns how many broke.
@@ -601,12 +618,12 @@ def _update_bonds(positions, velocities, angular_velocities, dt, bonds, intact, 
     for s in prange(slices):
         first, last = _slice_bounds(bonds.shape[0], s, slices)
         broken += _update_bond_slice(first, last, positions, velocities, angular_velocities, dt, bonds, intact,
-                                     frames, forces, terms, midpoint, breakable, failure_coefficients, constants,
+                                     axes, forces, terms, midpoint, breakable, failure_coefficients, constants,
                                      time, break_time, break_mode, accumulators[s], workspaces[s])
     return broken
 
 
-def _corotate_bonds(positions, orientations, bonds, intact, reference_frames, reference_lengths, frames, forces,
+def _corotate_bonds(positions, orientations, bonds, intact, reference_frames, reference_lengths, axes, forces,
                     terms, breakable, failure_coefficients, time, break_time, break_mode, accumulators):
     """Every intact bond by the corotational variant (sliced as ``_update_bonds``); returns how many broke."""
     slices = accumulators.shape[0]
@@ -618,7 +635,7 @@ def _corotate_bonds(positions, orientations, bonds, intact, reference_frames, re
         for b in range(first, last):
             if intact[b]:
                 result = _corotated_bond(b, positions, orientations, bonds, reference_frames, reference_lengths,
-                                         frames, forces, terms, breakable, failure_coefficients)
+                                         axes, forces, terms, breakable, failure_coefficients)
                 count += _settle_bond(b, result, bonds, intact, time, break_time, break_mode,
                                       accumulator)
         broken += count
@@ -626,7 +643,7 @@ def _corotate_bonds(positions, orientations, bonds, intact, reference_frames, re
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract", "arcp"})
-def update_bonds_one_by_one(positions, velocities, angular_velocities, dt, bonds, intact, frames, forces, terms,
+def update_bonds_one_by_one(positions, velocities, angular_velocities, dt, bonds, intact, axes, forces, terms,
                             midpoint, breakable, failure_coefficients, time, break_time, break_mode, accumulator):
     """The reference for the batch kernel: every intact bond in turn by ``_update_bond`` (libm
     cos/sin, no batches, one thread), end loads added to the (n, 6) ``accumulator``; returns how
@@ -634,7 +651,7 @@ def update_bonds_one_by_one(positions, velocities, angular_velocities, dt, bonds
     broken = 0
     for b in range(bonds.shape[0]):
         if intact[b]:
-            result = _update_bond(b, positions, velocities, angular_velocities, dt, bonds, frames, forces, terms,
+            result = _update_bond(b, positions, velocities, angular_velocities, dt, bonds, axes, forces, terms,
                                   midpoint, breakable, failure_coefficients)
             broken += _settle_bond(b, result, bonds, intact, time, break_time, break_mode,
                                    accumulator)
@@ -697,7 +714,7 @@ class BondForces:
             return
         update = _update_bonds_parallel if self.parallel else _update_bonds_serial
         broken = update(state.positions, state.velocities, state.angular_velocities, float(dt), state.bonds,
-                        state.bond_intact, state.bond_frames, state.bond_forces, state.bond_stiffness_terms,
+                        state.bond_intact, state.bond_axes, state.bond_alpha_forces, state.bond_stiffness_terms,
                         self.midpoint, self.breakable, self.failure_coefficients, self.constants,
                         float(state.time), state.bond_break_time, state.bond_break_mode, self.accumulators,
                         self.workspaces)
@@ -750,7 +767,7 @@ class CorotationalBondForces(BondForces):
         super().__init__(state, breakable=breakable, parallel=parallel)
         self.orientations = np.zeros((state.n_particles, 4))
         self.orientations[:, 0] = 1.0
-        self.reference_frames = state.bond_frames.copy()
+        self.reference_frames = local_frames(state)
         self.reference_lengths = state.bond_lengths.copy()
 
     def add_forces(self, state: State, dt, forces, moments):
@@ -762,7 +779,7 @@ class CorotationalBondForces(BondForces):
             return
         update = _corotate_bonds_parallel if self.parallel else _corotate_bonds_serial
         broken = update(state.positions, self.orientations, state.bonds, state.bond_intact, self.reference_frames,
-                        self.reference_lengths, state.bond_frames, state.bond_forces, state.bond_stiffness_terms,
+                        self.reference_lengths, state.bond_axes, state.bond_alpha_forces, state.bond_stiffness_terms,
                         self.breakable, self.failure_coefficients, float(state.time),
                         state.bond_break_time, state.bond_break_mode, self.accumulators)
         self._add_loads(forces, moments)

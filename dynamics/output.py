@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .bonds import bond_end_forces
 from .engine import max_speed
 from .integrate import kinetic_energy
 from .state import BREAK_MODES, State
@@ -55,7 +56,7 @@ def write_vtu(path, state):
     from bondframe.element import bond_stresses
 
     n, m = state.n_particles, state.n_bonds
-    stresses = bond_stresses(state.bond_forces, state.bond_radii) if m else (np.zeros(0),) * 3
+    stresses = bond_stresses(bond_end_forces(state), state.bond_radii) if m else (np.zeros(0),) * 3
     cells = [("vertex", np.arange(n).reshape(-1, 1))]
     cell_data = {"intact": [np.ones(n)], "break_mode": [np.zeros(n)], "tensile_stress": [np.zeros(n)],
                  "compressive_stress": [np.zeros(n)], "shear_stress": [np.zeros(n)]}

@@ -31,8 +31,11 @@ class State:
     accumulated_rotations (n, 3) Σ ω Δt [rad] (small-rotation measure).
 
     Bonds (filled by ``dynamics.bonds.attach_bonds``): bonds (m, 2) particle ids,
-    bond_intact, bond_frames (m, 3, 3) rows x̂ ŷ ẑ, bond_forces (m, 12) local end
-    forces, bond_stiffness_terms (m, 10) the nonzero terms of the local K,
+    bond_intact, bond_axes (m, 2, 3) rows x̂ ŷ of the local frame (ẑ = x̂ × ŷ;
+    ``dynamics.bonds.local_frames``), bond_alpha_forces (m, 6) local forces [N] and
+    moments [N m] at the α end (the β end follows from equilibrium;
+    ``dynamics.bonds.bond_end_forces`` gives all 12), bond_stiffness_terms (m, 6) the
+    distinct nonzero terms of the local K,
     bond_lengths (at creation) [m], bond_radii [m], bond_youngs_modulus [Pa],
     bond_poisson_ratio, bond_shear_factor, bond_strengths (m, 3) tensile,
     compressive, shear [Pa] (inf = unbreakable), bond_break_time [s] (nan while
@@ -54,9 +57,9 @@ class State:
     accumulated_rotations: np.ndarray
     bonds: np.ndarray = field(default_factory=lambda: _empty(0, 2, dtype=np.int64))
     bond_intact: np.ndarray = field(default_factory=lambda: _empty(0, dtype=bool))
-    bond_frames: np.ndarray = field(default_factory=lambda: _empty(0, 3, 3))
-    bond_forces: np.ndarray = field(default_factory=lambda: _empty(0, 12))
-    bond_stiffness_terms: np.ndarray = field(default_factory=lambda: _empty(0, 10))
+    bond_axes: np.ndarray = field(default_factory=lambda: _empty(0, 2, 3))
+    bond_alpha_forces: np.ndarray = field(default_factory=lambda: _empty(0, 6))
+    bond_stiffness_terms: np.ndarray = field(default_factory=lambda: _empty(0, 6))
     bond_lengths: np.ndarray = field(default_factory=lambda: _empty(0))
     bond_radii: np.ndarray = field(default_factory=lambda: _empty(0))
     bond_youngs_modulus: np.ndarray = field(default_factory=lambda: _empty(0))
@@ -122,7 +125,13 @@ class State:
 
     @classmethod
     def from_arrays(cls, arrays) -> "State":
-        """Inverse of ``as_arrays``."""
+        """Inverse of ``as_arrays``; also reads the earlier layout that stored all twelve end
+        forces and the full frames (``bond_forces`` (m, 12), ``bond_frames`` (m, 3, 3), ten terms)."""
+        arrays = dict(arrays)
+        if "bond_frames" in arrays and "bond_axes" not in arrays:
+            arrays["bond_axes"] = np.asarray(arrays.pop("bond_frames"))[:, :2]
+            arrays["bond_alpha_forces"] = np.asarray(arrays.pop("bond_forces"))[:, :6]
+            arrays["bond_stiffness_terms"] = np.asarray(arrays["bond_stiffness_terms"])[:, :6]
         values = {f.name: np.array(arrays[f.name]) for f in fields(cls)}
         values["time"] = float(values["time"])
         values["step"] = int(values["step"])

@@ -48,8 +48,8 @@ def single_dof_time_steps(state) -> dict:
     pairs = state.bonds[intact]
     mass = state.masses[pairs].min(axis=1)
     inertia = state.rotary_inertias[pairs].min(axis=1)
-    k_translation = np.max(terms[:, [0, 2, 6]], axis=1)
-    k_rotation = np.max(terms[:, [1, 4, 8]], axis=1)
+    k_translation = np.max(terms[:, [0, 2]], axis=1)       # EA/L, 12c/L³ (both bending planes alike)
+    k_rotation = np.max(terms[:, [1, 4]], axis=1)          # GJ/L, (4+Φ)c/L
     return {"translation": float(np.min(2.0 * np.sqrt(mass / k_translation))),
             "rotation": float(np.min(2.0 * np.sqrt(inertia / k_rotation)))}
 

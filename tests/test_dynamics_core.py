@@ -9,7 +9,8 @@ from scipy import stats
 
 from bondframe.element import bond_stresses, circular_bond_stiffness, to_local
 from dynamics import bonds as bond_kernels
-from dynamics.bonds import SERIES_SPIN_LIMIT, BondForces, attach_bonds, utilisation
+from dynamics.bonds import (SERIES_SPIN_LIMIT, BondForces, attach_bonds, bond_end_forces, local_frames,
+                            utilisation)
 from dynamics.damping import CundallDamping
 from dynamics.engine import BlowUpError, Engine
 from dynamics.integrate import Gravity
@@ -59,13 +60,13 @@ def test_one_increment_equals_bondframe_K_times_local_increment():
     rng = np.random.default_rng(1)
     v, w = rng.normal(size=(2, 3)) * 1e-9, rng.normal(size=(2, 3)) * 1e-9
     state.velocities[:], state.angular_velocities[:] = v, w
-    frames = state.bond_frames.copy()
+    frames = local_frames(state)
     state.positions += v
     forces, moments = np.zeros((2, 3)), np.zeros((2, 3))
     BondForces(state).add_forces(state, 1.0, forces, moments)
     K = circular_bond_stiffness(state.bond_lengths, state.bond_radii, 200e9, 0.3)[0]
     expected = K @ to_local(np.concatenate([v[0], w[0], v[1], w[1]])[None], frames)[0]
-    np.testing.assert_allclose(state.bond_forces[0], expected, rtol=1e-7, atol=1e-9 * np.abs(expected).max())
+    np.testing.assert_allclose(bond_end_forces(state)[0], expected, rtol=1e-7, atol=1e-9 * np.abs(expected).max())
     # the particles receive −Tᵀ F, self-equilibrated (forces and moments about the origin)
     np.testing.assert_allclose(forces.sum(axis=0), 0.0, atol=1e-15 * np.abs(forces).max())
     torque = np.cross(state.positions, forces).sum(axis=0) + moments.sum(axis=0)
@@ -83,7 +84,7 @@ def test_kernel_stresses_break_exactly_at_bondframe_stresses(criterion):
         probe.velocities[:], probe.angular_velocities[:] = v, w
         probe.positions += v
         BondForces(probe).add_forces(probe, 1.0, np.zeros((2, 3)), np.zeros((2, 3)))
-        stress = np.stack(bond_stresses(probe.bond_forces, probe.bond_radii), axis=1)[0]
+        stress = np.stack(bond_stresses(bond_end_forces(probe), probe.bond_radii), axis=1)[0]
         strengths = np.full((1, 3), np.inf)
         strengths[0, criterion] = stress[criterion] * factor
         state = two_particles(strengths=strengths)
@@ -111,7 +112,7 @@ def test_serial_and_parallel_kernels_agree_bit_for_bit_for_every_thread_count():
     finally:
         numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     for state in states[1:]:
-        np.testing.assert_array_equal(states[0].bond_forces, state.bond_forces)
+        np.testing.assert_array_equal(states[0].bond_alpha_forces, state.bond_alpha_forces)
         np.testing.assert_array_equal(states[0].positions, state.positions)
         np.testing.assert_array_equal(states[0].angular_velocities, state.angular_velocities)
 
@@ -124,12 +125,12 @@ def test_batched_kernel_matches_the_libm_reference_bond_by_bond(increment_frame)
     state = bonded_cluster(4, seed=5, speed=1e-2, spin=10.0)
     dt = 0.2 * gershgorin_time_step(state)
     Engine(state, [BondForces(state, increment_frame=increment_frame)], dt).run(30)   # stressed bonds
-    axes = state.bond_frames[:, 0]
+    axes = state.bond_axes[:, 0]
     spin = 0.5 * np.einsum("mk,mk->m", state.angular_velocities[state.bonds].sum(axis=1), axes) * dt
     fast = np.argsort(np.abs(spin))[-5:]                    # make five bonds spin past the series' limit
     boost = 1.2 / np.abs(spin[fast]).min()
     state.angular_velocities[state.bonds[fast].ravel()] *= boost
-    forces = np.abs(state.bond_forces[:, 0])
+    forces = np.abs(state.bond_alpha_forces[:, 0])
     state.bond_strengths[:] = np.inf
     state.bond_strengths[::7, 0] = 0.5 * forces[::7].max() / (np.pi * state.bond_radii[::7] ** 2)
     batched, reference = copy.deepcopy(state), copy.deepcopy(state)
@@ -139,18 +140,18 @@ def test_batched_kernel_matches_the_libm_reference_bond_by_bond(increment_frame)
     accumulator = np.zeros((state.n_particles, 6))
     r = reference
     broken = bond_kernels.update_bonds_one_by_one(
-        r.positions, r.velocities, r.angular_velocities, dt, r.bonds, r.bond_intact, r.bond_frames, r.bond_forces,
+        r.positions, r.velocities, r.angular_velocities, dt, r.bonds, r.bond_intact, r.bond_axes, r.bond_alpha_forces,
         r.bond_stiffness_terms, component.midpoint, True, component.failure_coefficients, float(r.time),
         r.bond_break_time, r.bond_break_mode, accumulator)
-    axes = reference.bond_frames[:, 0] + state.bond_frames[:, 0]
+    axes = reference.bond_axes[:, 0] + state.bond_axes[:, 0]
     axes /= np.linalg.norm(axes, axis=1, keepdims=True)
     spin = 0.5 * np.einsum("mk,mk->m", state.angular_velocities[state.bonds].sum(axis=1), axes) * dt
     assert broken > 0 and (np.abs(spin) > 1.0).sum() >= 5
     np.testing.assert_array_equal(batched.bond_intact, reference.bond_intact)
     np.testing.assert_array_equal(batched.bond_break_mode, reference.bond_break_mode)
-    scale = np.abs(reference.bond_forces).max()
-    np.testing.assert_allclose(batched.bond_forces, reference.bond_forces, rtol=0, atol=1e-13 * scale)
-    np.testing.assert_allclose(batched.bond_frames, reference.bond_frames, rtol=0, atol=1e-14)
+    scale = np.abs(reference.bond_alpha_forces).max()
+    np.testing.assert_allclose(batched.bond_alpha_forces, reference.bond_alpha_forces, rtol=0, atol=1e-13 * scale)
+    np.testing.assert_allclose(batched.bond_axes, reference.bond_axes, rtol=0, atol=1e-14)
     for mine, theirs in zip(load, (accumulator[:, :3], accumulator[:, 3:])):
         np.testing.assert_allclose(mine, theirs, rtol=0, atol=1e-13 * np.abs(theirs).max())
 
@@ -165,12 +166,59 @@ def test_bond_component_refuses_a_state_rebonded_after_it_was_created():
         component.add_forces(bigger, 0.0, np.zeros((3, 3)), np.zeros((3, 3)))
 
 
+def test_six_stiffness_terms_rebuild_bondframes_K_and_a_non_circular_K_is_refused():
+    rng = np.random.default_rng(3)
+    m = 20
+    K = circular_bond_stiffness(rng.uniform(1e-3, 2e-3, m), rng.uniform(2e-4, 5e-4, m), rng.uniform(20e9, 40e9, m),
+                                rng.uniform(0.1, 0.3, m))
+    terms = bond_kernels.stiffness_terms(K)
+    rebuilt = np.zeros_like(K)
+    for (row, col), column in zip(bond_kernels.STIFFNESS_TERM_ENTRIES, terms.T):
+        rebuilt[:, row, col] = column
+    for row, col, term, sign in bond_kernels.DEPENDENT_ENTRIES:
+        rebuilt[:, row, col] = sign * terms[:, term]
+    rebuilt += np.transpose(np.triu(rebuilt, 1), (0, 2, 1))
+    np.testing.assert_array_equal(rebuilt, K)
+    K[7, 2, 2] *= 1.01                              # bond 7 stiffer in one bending plane than the other
+    with pytest.raises(ValueError, match="bond 7 does not have the circular Timoshenko pattern"):
+        bond_kernels.stiffness_terms(K)
+
+
+def test_beta_end_forces_are_in_equilibrium_with_the_alpha_end_at_the_current_length():
+    """Σ F = 0 and Σ M about α = 0 for the twelve forces of ``bond_end_forces`` (local axes)."""
+    state = bonded_cluster(2, seed=3, speed=1e-2, spin=10.0)
+    Engine(state, [BondForces(state)], 0.2 * gershgorin_time_step(state)).run(20)
+    forces = bond_end_forces(state)
+    length = np.linalg.norm(np.diff(state.positions[state.bonds], axis=1)[:, 0], axis=1)
+    scale = np.abs(forces).max() * length.max()
+    np.testing.assert_allclose(forces[:, :3] + forces[:, 6:9], 0.0, rtol=0, atol=0)
+    arm = np.cross(np.stack([length, 0 * length, 0 * length], axis=1), forces[:, 6:9])
+    np.testing.assert_allclose(forces[:, 3:6] + forces[:, 9:] + arm, 0.0, rtol=0, atol=1e-15 * scale)
+    frames = local_frames(state)
+    np.testing.assert_allclose(np.einsum("mij,mkj->mik", frames, frames), np.broadcast_to(np.eye(3), frames.shape),
+                               rtol=0, atol=1e-15)
+    np.testing.assert_allclose(np.linalg.det(frames), 1.0, rtol=0, atol=1e-15)
+
+
+def test_a_state_saved_in_the_twelve_force_layout_loads_into_the_six_force_layout():
+    state = bonded_cluster(2, seed=3, speed=1e-2, spin=10.0)
+    Engine(state, [BondForces(state)], 0.2 * gershgorin_time_step(state)).run(20)
+    arrays = state.as_arrays()
+    old = dict(arrays, bond_frames=local_frames(state), bond_forces=bond_end_forces(state),
+               bond_stiffness_terms=np.concatenate([state.bond_stiffness_terms, state.bond_stiffness_terms[:, 2:]], 1))
+    for key in ("bond_axes", "bond_alpha_forces"):
+        del old[key]
+    loaded = State.from_arrays(old)
+    for key, value in arrays.items():
+        np.testing.assert_array_equal(getattr(loaded, key), value, err_msg=key)
+
+
 def test_series_cos_sin_of_the_batch_kernel_are_exact_to_round_off():
     """``_incremental_update`` with series=True against libm for a spin up to SERIES_SPIN_LIMIT:
     with no other motion the new ŷ is (cos φ, sin φ) in the old (ŷ, ẑ) plane."""
     update = numba.njit(lambda w, dt, series: bond_kernels._incremental_update(
-        1.0, 0.0, 0.0, 0.0, 0.0, 0.0, w, 0.0, 0.0, w, 0.0, 0.0, (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
-        (0.0,) * 6, (1.0,) * 10, dt, True, series))
+        1.0, 0.0, 0.0, 0.0, 0.0, 0.0, w, 0.0, 0.0, w, 0.0, 0.0, (1.0, 0.0, 0.0, 0.0, 1.0, 0.0),
+        (0.0,) * 6, (1.0,) * 6, dt, True, series))
     for angle in np.linspace(-SERIES_SPIN_LIMIT, SERIES_SPIN_LIMIT, 41):
         series, libm = update(angle, 1.0, True), update(angle, 1.0, False)
         assert series[16] == angle
@@ -301,5 +349,5 @@ def test_corotational_variant_resumes_and_runs_serial_or_parallel_alike():
     engine.run(100)
     resumed = Engine(saved, [CorotationalBondForces(saved, parallel=False)], dt, histories=histories)
     resumed.run(100)
-    np.testing.assert_array_equal(saved.bond_forces, a.bond_forces)
+    np.testing.assert_array_equal(saved.bond_alpha_forces, a.bond_alpha_forces)
     np.testing.assert_array_equal(saved.angular_velocities, a.angular_velocities)

@@ -56,7 +56,7 @@ def test_resume_after_a_hard_crash_loses_nothing(tmp_path):
         350, output=RunOutput(tmp_path / "cut", series_every=50, bonds=resumed_bonds))
 
     np.testing.assert_array_equal(state.positions, reference.positions)
-    np.testing.assert_array_equal(state.bond_forces, reference.bond_forces)
+    np.testing.assert_array_equal(state.bond_alpha_forces, reference.bond_alpha_forces)
     np.testing.assert_array_equal(state.bond_intact, reference.bond_intact)
     assert resumed_bonds.break_events == bonds.break_events
     full, cut = read_series(tmp_path / "full"), read_series(tmp_path / "cut")

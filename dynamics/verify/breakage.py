@@ -18,7 +18,7 @@ from bondframe.element import bond_stresses
 from bondframe.section import shear_modulus
 from bondframe.verify.rows import FamilyReport, Row, stopwatch
 
-from ..bonds import BondForces, attach_bonds
+from ..bonds import BondForces, attach_bonds, bond_end_forces
 from ..engine import Engine
 from ..state import BREAK_MODES, State
 from ..timestep import exact_time_step
@@ -62,7 +62,7 @@ def single_bond_breakage(mode, axis=(1.0, 0.0, 0.0), strength=SINGLE_BOND["stren
         bonds = BondForces(state)
         engine = Engine(state, [bonds], time_step)
         engine.run(int(2 * steps_to_break), stop=lambda e: not e.state.bond_intact[0])
-        stresses = bond_stresses(state.bond_forces, state.bond_radii)
+        stresses = bond_stresses(bond_end_forces(state), state.bond_radii)
         stress = {"tension": stresses.tensile, "compression": stresses.compressive, "shear": stresses.shear}[mode][0]
         recorded = BREAK_MODES[int(state.bond_break_mode[0])]
     return (float(stress), strength, stress_rate * time_step, float(state.bond_break_time[0]),

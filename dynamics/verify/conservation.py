@@ -19,7 +19,7 @@ from scipy.spatial.transform import Rotation
 from bondframe.verify.plotting import pyplot, save_figure
 from bondframe.verify.rows import FamilyReport, Row, stopwatch
 
-from ..bonds import BondForces, CorotationalBondForces, attach_bonds, bond_strain_energy
+from ..bonds import BondForces, CorotationalBondForces, attach_bonds, bond_end_forces, bond_strain_energy
 from ..engine import Engine
 from ..fabric import create_bonds
 from ..integrate import angular_momentum, kinetic_energy, linear_momentum
@@ -109,8 +109,9 @@ def rigid_rotation_force(axis, steps, angle=np.pi, increment_frame="midpoint", c
         engine = Engine(state, [bonds, driver], time_step, check_every=0)
         engine.run(steps)
         axial = state.bond_youngs_modulus * np.pi * state.bond_radii**2
-        force = np.abs(state.bond_forces[:, [0, 1, 2, 6, 7, 8]]).max(axis=1) / axial
-        moment = np.abs(state.bond_forces[:, [3, 4, 5, 9, 10, 11]]).max(axis=1) / (axial * state.bond_radii)
+        end_forces = bond_end_forces(state)
+        force = np.abs(end_forces[:, [0, 1, 2, 6, 7, 8]]).max(axis=1) / axial
+        moment = np.abs(end_forces[:, [3, 4, 5, 9, 10, 11]]).max(axis=1) / (axial * state.bond_radii)
     return float(force.max()), float(moment.max()), elapsed()
 
 
@@ -124,8 +125,9 @@ def scheme_difference(steps=2000, cells=3, seed=2):
         Engine(incremental, [BondForces(incremental)], 0.1 * critical, stability_bound=critical).run(steps)
         Engine(corotational, [CorotationalBondForces(corotational)], 0.1 * critical,
                stability_bound=critical).run(steps)
-        difference = np.abs(incremental.bond_forces - corotational.bond_forces).max()
-    return float(difference / np.abs(incremental.bond_forces).max()), elapsed()
+        forces = bond_end_forces(incremental)
+        difference = np.abs(forces - bond_end_forces(corotational)).max()
+    return float(difference / np.abs(forces).max()), elapsed()
 
 
 def momentum_drift(steps=2000, cells=3, seed=1):

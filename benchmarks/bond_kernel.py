@@ -31,14 +31,16 @@ from dynamic_throughput import build, lattice_specimen
 from dynamics.bonds import BondForces, update_bonds_one_by_one
 
 
-def reference_update(state, component, dt):
-    """One bond update of ``state`` by the libm reference, loads added like ``BondForces``."""
-    accumulator = component.accumulators[0]
+def reference_update(state, component, dt, accumulator, forces, moments):
+    """One bond update of ``state`` by the libm reference into one (n, 6) ``accumulator``, then
+    added to ``forces``, ``moments`` and zeroed (as ``BondForces`` does with its accumulators)."""
     update_bonds_one_by_one(state.positions, state.velocities, state.angular_velocities, dt, state.bonds,
                             state.bond_intact, state.bond_axes, state.bond_alpha_forces, state.bond_stiffness_terms,
                             component.midpoint, component.breakable, component.failure_coefficients,
                             float(state.time), state.bond_break_time, state.bond_break_mode, accumulator)
-    component._add_loads(np.zeros((state.n_particles, 3)), np.zeros((state.n_particles, 3)))
+    forces += accumulator[:, :3]
+    moments += accumulator[:, 3:]
+    accumulator[:] = 0.0
 
 
 def main():
@@ -66,7 +68,9 @@ def main():
         state = copy.deepcopy(engine.state)
         component = BondForces(state, parallel=parallel)
         if name == "reference":
-            call = (lambda s, c: lambda: reference_update(s, c, dt))(state, component)
+            accumulator = np.zeros((state.n_particles, 6))
+            call = (lambda s, c, a: lambda: reference_update(s, c, dt, a, forces, moments))(state, component,
+                                                                                          accumulator)
         else:
             call = (lambda s, c: lambda: c.add_forces(s, dt, forces, moments))(state, component)
         variants[name] = (threads, call)

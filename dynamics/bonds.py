@@ -658,18 +658,47 @@ def update_bonds_one_by_one(positions, velocities, angular_velocities, dt, bonds
     return broken
 
 
-def _add_accumulated(accumulators, forces, moments):
+@njit(cache=True)
+def _newly_broken(break_mode, logged):
+    """Ids of the bonds with a break mode that are not yet ``logged`` (ascending); marks them logged."""
+    count = 0
+    for b in range(break_mode.shape[0]):
+        count += (break_mode[b] > 0) & (not logged[b])
+    ids = np.empty(count, np.int64)
+    count = 0
+    for b in range(break_mode.shape[0]):
+        if break_mode[b] > 0 and not logged[b]:
+            logged[b] = True
+            ids[count] = b
+            count += 1
+    return ids
+
+
+def slice_rows(bonds, slices):
+    """(slices, 2) the first and one-past-last particle row that the bonds of each slice touch
+    (``_slice_bounds``); (0, 0) for an empty slice. Rows outside stay zero in that slice's accumulator."""
+    rows = np.zeros((slices, 2), np.int64)
+    for s in range(slices):
+        first, last = _slice_bounds(len(bonds), s, slices)
+        if last > first:
+            rows[s] = bonds[first:last].min(), bonds[first:last].max() + 1
+    return rows
+
+
+def _add_accumulated(accumulators, rows, forces, moments):
     """forces += Σ_s accumulators[s, :, :3], moments += Σ_s accumulators[s, :, 3:], summed in slice
-    order (so the result does not depend on the thread count); zeroes the accumulators."""
+    order (so the result does not depend on the thread count) over the rows each slice touches
+    (``slice_rows``: the others hold exact zeros); zeroes the accumulators."""
     for p in prange(forces.shape[0]):
         for a in range(3):
             force = 0.0
             moment = 0.0
             for s in range(accumulators.shape[0]):
-                force += accumulators[s, p, a]
-                moment += accumulators[s, p, 3 + a]
-                accumulators[s, p, a] = 0.0
-                accumulators[s, p, 3 + a] = 0.0
+                if rows[s, 0] <= p < rows[s, 1]:
+                    force += accumulators[s, p, a]
+                    moment += accumulators[s, p, 3 + a]
+                    accumulators[s, p, a] = 0.0
+                    accumulators[s, p, 3 + a] = 0.0
             forces[p, a] += force
             moments[p, a] += moment
 
@@ -702,6 +731,7 @@ class BondForces:
         # the sums, and so the results, are the same for every thread count
         self.accumulators = np.zeros((max(1, numba.config.NUMBA_NUM_THREADS), state.n_particles, 6))
         self.workspaces = np.zeros((self.accumulators.shape[0], _BATCH_ROWS * BOND_BATCH))
+        self._bonds_of_rows = None          # the bond array ``_rows`` (slice_rows) was computed for
         self.failure_coefficients = failure_coefficients(state.bond_radii, state.bond_strengths)
         self.constants = batched_constants(state.bond_stiffness_terms, self.failure_coefficients)
         self.break_events = []
@@ -718,7 +748,7 @@ class BondForces:
                         self.midpoint, self.breakable, self.failure_coefficients, self.constants,
                         float(state.time), state.bond_break_time, state.bond_break_mode, self.accumulators,
                         self.workspaces)
-        self._add_loads(forces, moments)
+        self._add_loads(state, forces, moments)
         if broken:
             self._record(state)
 
@@ -729,14 +759,17 @@ class BondForces:
                              f"the component was set up for {len(self.failure_coefficients)} and "
                              f"{self.accumulators.shape[1]}; create it again after attach_bonds")
 
-    def _add_loads(self, forces, moments):
+    def _add_loads(self, state, forces, moments):
         """Move the accumulated end loads into ``forces`` and ``moments`` (and zero the accumulators)."""
-        (_add_accumulated_parallel if self.parallel else _add_accumulated_serial)(self.accumulators, forces, moments)
+        if state.bonds is not self._bonds_of_rows:           # a new bond array: its slices touch other rows
+            self._rows = slice_rows(state.bonds, self.accumulators.shape[0])
+            self._bonds_of_rows = state.bonds
+        add = _add_accumulated_parallel if self.parallel else _add_accumulated_serial
+        add(self.accumulators, self._rows, forces, moments)
 
     def _record(self, state):
         """Append the bonds broken since the last record (ordered by bond id) to ``break_events``."""
-        new = np.flatnonzero((state.bond_break_mode > 0) & ~self._logged)
-        self._logged[new] = True
+        new = _newly_broken(state.bond_break_mode, self._logged)
         middle = 0.5 * (state.positions[state.bonds[new, 0]] + state.positions[state.bonds[new, 1]])
         for bond, point in zip(new, middle):
             self.break_events.append((float(state.time), int(bond), int(state.bond_break_mode[bond]),
@@ -782,7 +815,7 @@ class CorotationalBondForces(BondForces):
                         self.reference_lengths, state.bond_axes, state.bond_alpha_forces, state.bond_stiffness_terms,
                         self.breakable, self.failure_coefficients, float(state.time),
                         state.bond_break_time, state.bond_break_mode, self.accumulators)
-        self._add_loads(forces, moments)
+        self._add_loads(state, forces, moments)
         if broken:
             self._record(state)
 

@@ -70,7 +70,7 @@ class Engine:
         n = state.n_particles
         threaded = n >= integrate.PARALLEL_PARTICLES
         self._half_kick = integrate.half_kick_parallel if threaded else integrate.half_kick_serial
-        self._drift = integrate.drift_parallel if threaded else integrate.drift_serial
+        self._kick_and_drift = integrate.kick_and_drift_parallel if threaded else integrate.kick_and_drift_serial
         self._external_loads = integrate.external_loads_parallel if threaded else integrate.external_loads_serial
         self.forces = np.zeros((n, 3))
         self.moments = np.zeros((n, 3))
@@ -87,8 +87,12 @@ class Engine:
     # ------------------------------------------------------------------ loop
     def evaluate_forces(self, dt):
         """Resultant forces and moments: external loads plus every component (in order)."""
+        self._external_loads(self.state.external_force, self.forces, self.moments)
+        self._add_component_forces(dt)
+
+    def _add_component_forces(self, dt):
+        """Every component adds its loads (in order) to ``forces`` and ``moments``."""
         state, forces, moments = self.state, self.forces, self.moments
-        self._external_loads(state.external_force, forces, moments)
         for component in self.components:
             start = clock.perf_counter()
             component.add_forces(state, dt, forces, moments)
@@ -101,13 +105,13 @@ class Engine:
             if hasattr(component, "before_step"):
                 component.before_step(state, dt)
         start = clock.perf_counter()
-        self._half_kick(state.velocities, state.angular_velocities, self.forces, self.moments, state.masses,
-                        state.rotary_inertias, state.fixed, state.prescribed_velocity, 0.5 * dt)
-        self._drift(state.positions, state.velocities, state.angular_velocities, state.accumulated_rotations, dt)
+        self._kick_and_drift(state.velocities, state.angular_velocities, self.forces, self.moments, state.masses,
+                             state.rotary_inertias, state.fixed, state.prescribed_velocity, state.positions,
+                             state.accumulated_rotations, state.external_force, dt)     # loads ← external
         state.time += dt
         state.step += 1
         self.seconds["integration"] += clock.perf_counter() - start
-        self.evaluate_forces(dt)
+        self._add_component_forces(dt)
         start = clock.perf_counter()
         self._half_kick(state.velocities, state.angular_velocities, self.forces, self.moments, state.masses,
                         state.rotary_inertias, state.fixed, state.prescribed_velocity, 0.5 * dt)

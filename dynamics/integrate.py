@@ -2,8 +2,8 @@
 
 One step from t to t + Δt, with a(t) known:
   V ← V + a(t) Δt/2,  ω ← ω + M(t)/I_p Δt/2        (``half_kick``)
-  P ← P + V Δt,        θ_acc ← θ_acc + ω Δt        (``drift``)
-  forces at t + Δt (components; bonds use the increments V Δt, ω Δt)
+  P ← P + V Δt,        θ_acc ← θ_acc + ω Δt        (drift; with the kick above: ``kick_and_drift``)
+  forces at t + Δt: external loads plus the components' (bonds use the increments V Δt, ω Δt)
   V ← V + a(t+Δt) Δt/2, ω ← ω + M(t+Δt)/I_p Δt/2   (``half_kick``)
 Spheres have isotropic inertia, so orientations are only accumulated rotation
 increments. A fixed DOF is held at its prescribed velocity after every kick.
@@ -11,13 +11,19 @@ increments. A fixed DOF is held at its prescribed velocity after every kick.
 from __future__ import annotations
 
 import numpy as np
-from numba import prange
+from numba import njit, prange
 
 from .threads import serial_and_parallel
 
 #: Threaded integration from this many particles on (a round figure: these kernels do little work
 #: per particle, so for small scenes starting the threads would cost more than it saves).
 PARALLEL_PARTICLES = 5000
+
+
+@njit(cache=True, inline="always")
+def _kicked(velocity, fixed, prescribed_velocity, increment):
+    """One DOF's velocity after a kick: the prescribed value if the DOF is fixed, else velocity + increment."""
+    return prescribed_velocity if fixed else velocity + increment
 
 
 def _half_kick(velocities, angular_velocities, forces, moments, masses, rotary_inertias,
@@ -27,22 +33,31 @@ def _half_kick(velocities, angular_velocities, forces, moments, masses, rotary_i
         inverse_mass = half_step / masses[i]
         inverse_inertia = half_step / rotary_inertias[i]
         for a in range(3):
-            if fixed[i, a]:
-                velocities[i, a] = prescribed_velocity[i, a]
-            else:
-                velocities[i, a] += forces[i, a] * inverse_mass
-            if fixed[i, 3 + a]:
-                angular_velocities[i, a] = prescribed_velocity[i, 3 + a]
-            else:
-                angular_velocities[i, a] += moments[i, a] * inverse_inertia
+            velocities[i, a] = _kicked(velocities[i, a], fixed[i, a], prescribed_velocity[i, a],
+                                       forces[i, a] * inverse_mass)
+            angular_velocities[i, a] = _kicked(angular_velocities[i, a], fixed[i, 3 + a], prescribed_velocity[i, 3 + a],
+                                               moments[i, a] * inverse_inertia)
 
 
-def _drift(positions, velocities, angular_velocities, accumulated_rotations, time_step):
-    """P += V Δt, θ_acc += ω Δt in place."""
-    for i in prange(positions.shape[0]):
+def _kick_and_drift(velocities, angular_velocities, forces, moments, masses, rotary_inertias, fixed,
+                    prescribed_velocity, positions, accumulated_rotations, external_force, time_step):
+    """The half kick by Δt/2, then the drift P += V Δt, θ_acc += ω Δt, particle by particle in one
+    pass (each particle's data is read once). The loads, spent, are then set to the external ones
+    (``external_force``), where the next force evaluation starts."""
+    half_step = 0.5 * time_step
+    for i in prange(velocities.shape[0]):
+        inverse_mass = half_step / masses[i]
+        inverse_inertia = half_step / rotary_inertias[i]
         for a in range(3):
-            positions[i, a] += velocities[i, a] * time_step
-            accumulated_rotations[i, a] += angular_velocities[i, a] * time_step
+            velocity = _kicked(velocities[i, a], fixed[i, a], prescribed_velocity[i, a], forces[i, a] * inverse_mass)
+            spin = _kicked(angular_velocities[i, a], fixed[i, 3 + a], prescribed_velocity[i, 3 + a],
+                           moments[i, a] * inverse_inertia)
+            velocities[i, a] = velocity
+            angular_velocities[i, a] = spin
+            positions[i, a] += velocity * time_step
+            accumulated_rotations[i, a] += spin * time_step
+            forces[i, a] = external_force[i, a]
+            moments[i, a] = external_force[i, 3 + a]
 
 
 def _external_loads(external_force, forces, moments):
@@ -54,7 +69,7 @@ def _external_loads(external_force, forces, moments):
 
 
 half_kick_serial, half_kick_parallel = serial_and_parallel(_half_kick)
-drift_serial, drift_parallel = serial_and_parallel(_drift)
+kick_and_drift_serial, kick_and_drift_parallel = serial_and_parallel(_kick_and_drift)
 external_loads_serial, external_loads_parallel = serial_and_parallel(_external_loads)
 
 

@@ -150,6 +150,55 @@ def _unbonded_pairs(bond_index, bond_intact):
     return keep
 
 
+@numba.njit(cache=True)
+def _changed_entries(seen, current):
+    """Ascending indices at which two equal-length arrays differ (count, then fill)."""
+    count = 0
+    for k in range(current.shape[0]):
+        count += seen[k] != current[k]
+    changed = np.empty(count, np.int64)
+    count = 0
+    for k in range(current.shape[0]):
+        if seen[k] != current[k]:
+            changed[count] = k
+            count += 1
+    return changed
+
+
+@numba.njit(cache=True)
+def sorted_union(a, b):
+    """Union of two ascending arrays of unique integers, ascending (one merge pass)."""
+    union = np.empty(a.shape[0] + b.shape[0], np.int64)
+    i = j = count = 0
+    while i < a.shape[0] or j < b.shape[0]:
+        if j == b.shape[0] or (i < a.shape[0] and a[i] < b[j]):
+            union[count] = a[i]
+            i += 1
+        elif i == a.shape[0] or b[j] < a[i]:
+            union[count] = b[j]
+            j += 1
+        else:
+            union[count] = a[i]
+            i += 1
+            j += 1
+        count += 1
+    return union[:count].copy()
+
+
+@numba.njit(cache=True)
+def sorted_difference(a, b):
+    """The entries of ascending unique ``a`` that are not in ascending unique ``b`` (one merge pass)."""
+    difference = np.empty(a.shape[0], np.int64)
+    j = count = 0
+    for i in range(a.shape[0]):
+        while j < b.shape[0] and b[j] < a[i]:
+            j += 1
+        if j == b.shape[0] or b[j] != a[i]:
+            difference[count] = a[i]
+            count += 1
+    return difference[:count].copy()
+
+
 class NeighbourList:
     """Verlet list of candidate contact pairs, rebuilt only when a particle moved > skin/2."""
 
@@ -215,7 +264,7 @@ class NeighbourList:
         if seen is None or len(seen) != len(bond_intact):
             changed = None
         else:
-            changed = np.flatnonzero(seen != bond_intact)
+            changed = _changed_entries(seen, bond_intact)
             if changed.size == 0:
                 return self._candidates
         if changed is None or bond_intact[changed].any():
@@ -228,7 +277,7 @@ class NeighbourList:
             opened = self._pair_of_bond[changed]
             opened = opened[opened >= 0]
             if opened.size:
-                self._candidates = np.union1d(self._candidates, opened)
+                self._candidates = sorted_union(self._candidates, np.sort(opened))
             self._intact_seen[changed] = False
         return self._candidates
 

@@ -63,23 +63,18 @@ def _plane_overlap(positions, radii, point, normal, i):
 
 
 @numba.njit(cache=True)
-def _plane_contacts(positions, radii, point, normal):
+def _plane_contacts(positions, radii, point, normal, scratch_indices, scratch_overlaps):
     """The particles that overlap the plane (δ_n > 0): (indices, δ_n [m]).
 
-    Two passes (count, then fill) so that only the few touching particles are allocated."""
-    count = 0
-    for i in range(positions.shape[0]):
-        count += _plane_overlap(positions, radii, point, normal, i) > 0.0
-    touching = np.empty(count, np.int64)
-    overlaps = np.empty(count)
+    One pass over the particles into the (n,) scratch arrays, of which the touching few are copied."""
     count = 0
     for i in range(positions.shape[0]):
         overlap = _plane_overlap(positions, radii, point, normal, i)
         if overlap > 0.0:
-            touching[count] = i
-            overlaps[count] = overlap
+            scratch_indices[count] = i
+            scratch_overlaps[count] = overlap
             count += 1
-    return touching, overlaps
+    return scratch_indices[:count].copy(), scratch_overlaps[:count].copy()
 
 
 @numba.njit(cache=True)
@@ -298,13 +293,17 @@ class PlaneWall(_Wall):
         self.point = _finite_vector(point, f"wall {name!r}: point")
         self.normal = _unit(normal, f"wall {name!r}: normal")
         self.velocity = _finite_vector(velocity, f"wall {name!r}: velocity")
+        self._scratch_indices, self._scratch_overlaps = np.empty(0, np.int64), np.empty(0)
 
     @property
     def normal_force(self):
         return float(-self.force @ self.normal)
 
     def _geometry(self, positions, radii):
-        touching, overlaps = _plane_contacts(positions, radii, self.point, self.normal)
+        if len(self._scratch_indices) != len(radii):
+            self._scratch_indices, self._scratch_overlaps = np.empty(len(radii), np.int64), np.empty(len(radii))
+        touching, overlaps = _plane_contacts(positions, radii, self.point, self.normal, self._scratch_indices,
+                                             self._scratch_overlaps)
         return touching, np.ascontiguousarray(np.broadcast_to(-self.normal, (len(touching), 3))), overlaps
 
     def before_step(self, state, dt):

@@ -242,8 +242,8 @@ def test_constant_force_and_gravity_are_integrated_exactly():
 
 
 def test_threaded_integration_kernels_equal_the_serial_ones_and_the_formulas():
-    """half kick, drift and the external-load copy: threaded = serial bit for bit, and both = the
-    SPEC 3.1 formulas written with NumPy (fixed DOFs take their prescribed velocity)."""
+    """half kick, kick-and-drift and the external-load copy: threaded = serial bit for bit, and all =
+    the SPEC 3.1 formulas written with NumPy (fixed DOFs take their prescribed velocity)."""
     from dynamics import integrate
 
     rng = np.random.default_rng(3)
@@ -253,21 +253,27 @@ def test_threaded_integration_kernels_equal_the_serial_ones_and_the_formulas():
     fixed = rng.random((n, 6)) < 0.1
     start = [rng.normal(size=(n, 3)) for _ in range(4)]                  # V, ω, P, θ_acc
     results = []
-    for kick, drift in ((integrate.half_kick_serial, integrate.drift_serial),
-                        (integrate.half_kick_parallel, integrate.drift_parallel)):
+    for kick in (integrate.half_kick_serial, integrate.half_kick_parallel):
         velocities, omegas, positions, rotations = (a.copy() for a in start)
         kick(velocities, omegas, forces, moments, masses, inertias, fixed, prescribed, 0.25)
-        drift(positions, velocities, omegas, rotations, 0.5)
+        results.append((velocities, omegas, positions + velocities * 0.5, rotations + omegas * 0.5))
+    external = rng.normal(size=(n, 6))
+    for fused in (integrate.kick_and_drift_serial, integrate.kick_and_drift_parallel):
+        velocities, omegas, positions, rotations = (a.copy() for a in start)
+        loads = forces.copy(), moments.copy()
+        fused(velocities, omegas, *loads, masses, inertias, fixed, prescribed, positions, rotations, external, 0.5)
         results.append((velocities, omegas, positions, rotations))
-    for serial, threaded in zip(*results):
-        np.testing.assert_array_equal(serial, threaded)
+        np.testing.assert_array_equal(loads[0], external[:, :3])      # the loads start over from the external ones
+        np.testing.assert_array_equal(loads[1], external[:, 3:])
+    for serial, *others in zip(*results):
+        for other in others:
+            np.testing.assert_array_equal(serial, other)
     velocities = np.where(fixed[:, :3], prescribed[:, :3], start[0] + forces * (0.25 / masses)[:, None])
     omegas = np.where(fixed[:, 3:], prescribed[:, 3:], start[1] + moments * (0.25 / inertias)[:, None])
     np.testing.assert_allclose(results[0][0], velocities, rtol=1e-15)
     np.testing.assert_allclose(results[0][1], omegas, rtol=1e-15)
     np.testing.assert_allclose(results[0][2], start[2] + velocities * 0.5, rtol=1e-15)
     np.testing.assert_allclose(results[0][3], start[3] + omegas * 0.5, rtol=1e-15)
-    external = rng.normal(size=(n, 6))
     for copy_loads in (integrate.external_loads_serial, integrate.external_loads_parallel):
         copy_loads(external, forces, moments)
         np.testing.assert_array_equal(forces, external[:, :3])

@@ -4,7 +4,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dynamics.neighbours import NeighbourList, bond_index_of_pairs, candidate_pairs, spatial_order
+from dynamics.neighbours import (NeighbourList, bond_index_of_pairs, candidate_pairs, sorted_difference, sorted_union,
+                                 spatial_order)
 
 
 def brute_force_pairs(positions, radii, skin):
@@ -146,3 +147,12 @@ def test_bad_input_names_the_particle(positions, radii, message):
 def test_negative_skin_is_rejected():
     with pytest.raises(ValueError, match="skin"):
         NeighbourList(-1.0)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.sets(st.integers(0, 60)), st.sets(st.integers(0, 60)))
+def test_sorted_union_and_difference_equal_numpys_set_routines(first, second):
+    a = np.array(sorted(first), np.int64)
+    b = np.array(sorted(second), np.int64)
+    np.testing.assert_array_equal(sorted_union(a, b), np.union1d(a, b))
+    np.testing.assert_array_equal(sorted_difference(a, b), np.setdiff1d(a, b))

@@ -66,9 +66,9 @@ SERIES_SPIN_LIMIT = 0.1
 # rows of a batch work buffer (each BOND_BATCH long): inputs, then outputs written in place
 _CHORD, _VELOCITY, _OMEGA_A, _OMEGA_B = 0, 3, 6, 9          # P_j − P_i, V_i − V_j, ω_i, ω_j
 _AXES, _FORCE, _TERMS, _COEFFICIENTS = 12, 18, 24, 30       # x̂ ŷ (→ new), F_α (→ new), K terms, c
-_CONSTANT_ROWS = 12                                         # the terms and coefficients rows, one block
-_LOADS, _MODE, _SPIN = 36, 45, 46                           # nine end loads, failure mode, φ
-_BATCH_ROWS = 47
+_CONSTANT_ROWS = 10                                         # the terms and coefficients rows, one block
+_LOADS, _MODE, _SPIN = 34, 43, 44                           # nine end loads, failure mode, φ
+_BATCH_ROWS = 45
 
 
 def stiffness_terms(local_stiffness):
@@ -144,23 +144,23 @@ def attach_bonds(state: State, pairs, youngs_modulus, poisson_ratio, *, radius=N
 
 
 def failure_coefficients(radii, strengths):
-    """(m, 6) constants of the three failure ratios (SPEC 1), so the kernel multiplies instead of dividing:
+    """(m, 4) constants of the three failure ratios (SPEC 1), so the kernel multiplies instead of dividing.
 
-    σ_T/σ_T,max = F_βx c₀ + M c₁,  σ_C/σ_C,max = M c₃ − F_βx c₂,  τ/τ_max = |M_αx| c₄ + V c₅,
-    c₀ = 1/(A σ_T), c₁ = r/(I σ_T), c₂ = 1/(A σ_C), c₃ = r/(I σ_C), c₄ = r/(2 I τ), c₅ = 4/(3 A τ),
-    with M the larger end bending moment and V the shear force; an infinite strength gives 0.
+    With A = π r², I = π r⁴/4 (so r/I = u/A, u = 4/r) the SPEC 1 stresses over strengths are
+    σ_T/σ_T,max = c₀ (F_βx + u M),  σ_C/σ_C,max = c₁ (u M − F_βx),  τ/τ_max = c₂ (3/8 u |M_αx| + V),
+    c₀ = 1/(A σ_T), c₁ = 1/(A σ_C), c₂ = 4/(3 A τ), c₃ = u, with M the larger end bending moment
+    and V the shear force; an infinite strength gives 0.
     """
     r = np.asarray(radii, float)
-    area, inertia = np.pi * r**2, np.pi * r**4 / 4.0
+    area = np.pi * r**2
     tensile, compressive, shear = (np.asarray(strengths, float)[:, k] for k in range(3))
-    return np.column_stack([1.0 / (area * tensile), r / (inertia * tensile), 1.0 / (area * compressive),
-                            r / (inertia * compressive), r / (2.0 * inertia * shear), 4.0 / (3.0 * area * shear)])
+    return np.column_stack([1.0 / (area * tensile), 1.0 / (area * compressive), 4.0 / (3.0 * area * shear), 4.0 / r])
 
 
 def batched_constants(terms, coefficients):
-    """The per-bond constants in the batch kernel's layout: (batches, 12 × BOND_BATCH), batch q
+    """The per-bond constants in the batch kernel's layout: (batches, 10 × BOND_BATCH), batch q
     holding, for its BOND_BATCH bonds from q × BOND_BATCH on, the six stiffness terms then the
-    six failure coefficients, row by row (a bond's lane is its index mod BOND_BATCH; lanes
+    four failure coefficients, row by row (a bond's lane is its index mod BOND_BATCH; lanes
     past the last bond are 0)."""
     m = terms.shape[0]
     batches = -(-m // BOND_BATCH)
@@ -329,10 +329,10 @@ def _failure_mode(f1, f2, f3, f4, f5, f6, f10, f11, coefficients):
     constants folded into ``coefficients`` (the row of ``failure_coefficients()``; tests compare).
     Written with selects only, so that a batch loop vectorises.
     """
-    bending = np.sqrt(max(f4 * f4 + f5 * f5, f10 * f10 + f11 * f11))
-    ratio_t = f6 * coefficients[0] + bending * coefficients[1]
-    ratio_c = bending * coefficients[3] - f6 * coefficients[2]
-    ratio_s = abs(f3) * coefficients[4] + np.sqrt(f1 * f1 + f2 * f2) * coefficients[5]
+    fibre = coefficients[3] * np.sqrt(max(f4 * f4 + f5 * f5, f10 * f10 + f11 * f11))   # u M: A × bending stress
+    ratio_t = coefficients[0] * (f6 + fibre)
+    ratio_c = coefficients[1] * (fibre - f6)
+    ratio_s = coefficients[2] * (0.375 * coefficients[3] * abs(f3) + np.sqrt(f1 * f1 + f2 * f2))
     broke = (ratio_t > 1.0) | (ratio_c > 1.0) | (ratio_s > 1.0)
     shear_or_tension = 3 if (ratio_s > ratio_t) & (ratio_s > ratio_c) else 1
     mode = 2 if (ratio_c > ratio_t) & (ratio_c >= ratio_s) else shear_or_tension
@@ -376,7 +376,7 @@ def _finish_bond(b, f0, f1, f2, f3, f4, f5, length, xnx, xny, xnz, ynx, yny, ynz
     if breakable:
         c = failure_coefficients
         mode = _failure_mode(f1, f2, f3, f4, f5, ends[0], ends[4], ends[5],
-                             (c[b, 0], c[b, 1], c[b, 2], c[b, 3], c[b, 4], c[b, 5]))
+                             (c[b, 0], c[b, 1], c[b, 2], c[b, 3]))
     return (mode, ends[6], ends[7], ends[8], ends[9], ends[10], ends[11], ends[12], ends[13], ends[14])
 
 
@@ -489,11 +489,14 @@ def advance_orientations(orientations, angular_velocities, dt):
 
 @njit(cache=True, inline="always")
 def _load_bond_batch(first, count, positions, velocities, angular_velocities, bonds, axes, forces, constants,
-                     work):
+                     breakable, work):
     """Copy the inputs of bonds first … first + count − 1 (first a multiple of BOND_BATCH) into the
-    rows of ``work``, one lane per bond; the constants are one block of ``batched_constants``."""
+    rows of ``work``, one lane per bond; the constants are one block of ``batched_constants`` (the
+    failure coefficients only if ``breakable``). Element loops: a slice assignment copies 2x slower."""
     n = BOND_BATCH
-    work[_TERMS * n:(_TERMS + _CONSTANT_ROWS) * n] = constants[first // n]
+    block = first // n
+    for k in range((_CONSTANT_ROWS if breakable else _COEFFICIENTS - _TERMS) * n):
+        work[_TERMS * n + k] = constants[block, k]
     for lane in range(count):
         b = first + lane
         i = bonds[b, 0]
@@ -536,8 +539,7 @@ def _advance_bond_batch(count, dt, midpoint, breakable, work):
         if breakable:
             k = _COEFFICIENTS * n + lane
             mode = _failure_mode(f1, f2, f3, f4, f5, ends[0], ends[4], ends[5],
-                                 (work[k], work[k + n], work[k + 2 * n], work[k + 3 * n], work[k + 4 * n],
-                                  work[k + 5 * n]))
+                                 (work[k], work[k + n], work[k + 2 * n], work[k + 3 * n]))
         work[g], work[g + n], work[g + 2 * n] = xnx, xny, xnz
         work[g + 3 * n], work[g + 4 * n], work[g + 5 * n] = ynx, yny, ynz
         work[f], work[f + n], work[f + 2 * n] = f0, f1, f2
@@ -596,7 +598,7 @@ def _update_bond_slice(first, last, positions, velocities, angular_velocities, d
     for start in range(first, last, BOND_BATCH):
         count = min(BOND_BATCH, last - start)
         _load_bond_batch(start, count, positions, velocities, angular_velocities, bonds, axes, forces, constants,
-                         work)
+                         breakable, work)
         _advance_bond_batch(count, dt, midpoint, breakable, work)
         breaks += _store_bond_batch(start, count, positions, velocities, angular_velocities, dt, bonds, intact,
                                     axes, forces, terms, midpoint, breakable, coefficients, time, break_time,

@@ -11,19 +11,13 @@ increments. A fixed DOF is held at its prescribed velocity after every kick.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 from .threads import serial_and_parallel
 
 #: Threaded integration from this many particles on (a round figure: these kernels do little work
 #: per particle, so for small scenes starting the threads would cost more than it saves).
 PARALLEL_PARTICLES = 5000
-
-
-@njit(cache=True, inline="always")
-def _kicked(velocity, fixed, prescribed_velocity, increment):
-    """One DOF's velocity after a kick: the prescribed value if the DOF is fixed, else velocity + increment."""
-    return prescribed_velocity if fixed else velocity + increment
 
 
 def _half_kick(velocities, angular_velocities, forces, moments, masses, rotary_inertias,
@@ -33,25 +27,26 @@ def _half_kick(velocities, angular_velocities, forces, moments, masses, rotary_i
         inverse_mass = half_step / masses[i]
         inverse_inertia = half_step / rotary_inertias[i]
         for a in range(3):
-            velocities[i, a] = _kicked(velocities[i, a], fixed[i, a], prescribed_velocity[i, a],
-                                       forces[i, a] * inverse_mass)
-            angular_velocities[i, a] = _kicked(angular_velocities[i, a], fixed[i, 3 + a], prescribed_velocity[i, 3 + a],
-                                               moments[i, a] * inverse_inertia)
+            velocities[i, a] = (prescribed_velocity[i, a] if fixed[i, a]
+                                else velocities[i, a] + forces[i, a] * inverse_mass)
+            angular_velocities[i, a] = (prescribed_velocity[i, 3 + a] if fixed[i, 3 + a]
+                                        else angular_velocities[i, a] + moments[i, a] * inverse_inertia)
 
 
 def _kick_and_drift(velocities, angular_velocities, forces, moments, masses, rotary_inertias, fixed,
                     prescribed_velocity, positions, accumulated_rotations, external_force, time_step):
-    """The half kick by Δt/2, then the drift P += V Δt, θ_acc += ω Δt, particle by particle in one
-    pass (each particle's data is read once). The loads, spent, are then set to the external ones
-    (``external_force``), where the next force evaluation starts."""
+    """The half kick by Δt/2 (as ``_half_kick``), then the drift P += V Δt, θ_acc += ω Δt, particle
+    by particle in one pass (each particle's data is read once). The loads, spent, are then set
+    to the external ones (``external_force``), where the next force evaluation starts."""
     half_step = 0.5 * time_step
     for i in prange(velocities.shape[0]):
         inverse_mass = half_step / masses[i]
         inverse_inertia = half_step / rotary_inertias[i]
         for a in range(3):
-            velocity = _kicked(velocities[i, a], fixed[i, a], prescribed_velocity[i, a], forces[i, a] * inverse_mass)
-            spin = _kicked(angular_velocities[i, a], fixed[i, 3 + a], prescribed_velocity[i, 3 + a],
-                           moments[i, a] * inverse_inertia)
+            velocity = (prescribed_velocity[i, a] if fixed[i, a]
+                        else velocities[i, a] + forces[i, a] * inverse_mass)
+            spin = (prescribed_velocity[i, 3 + a] if fixed[i, 3 + a]
+                    else angular_velocities[i, a] + moments[i, a] * inverse_inertia)
             velocities[i, a] = velocity
             angular_velocities[i, a] = spin
             positions[i, a] += velocity * time_step

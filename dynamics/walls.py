@@ -30,7 +30,7 @@ def _wall_forces(touching, normals, overlaps, wall_velocity, velocities, angular
     wall_shear_compliance = 2.0 * (2.0 - wall_poisson) * (1.0 + wall_poisson) / wall_youngs
     for q in range(touching.shape[0]):
         i = touching[q]
-        normal = row(normals, q)
+        normal = row(normals, q if normals.shape[0] > 1 else 0)
         overlap = overlaps[q]
         lever = radii[i] - overlap
         spin = cross(row(angular_velocities, i), normal)
@@ -193,7 +193,8 @@ class _Wall:
         self.contacts = 0               #: number of particles touching the wall in the last step
 
     def _geometry(self, positions, radii):
-        """(touching indices, unit normals from particle to wall, overlaps) — per wall type."""
+        """(touching indices, unit normals from particle to wall (one row each, or a single row
+        shared by all), overlaps) — per wall type."""
         raise NotImplementedError
 
     def _prepare(self, state):
@@ -304,7 +305,7 @@ class PlaneWall(_Wall):
             self._scratch_indices, self._scratch_overlaps = np.empty(len(radii), np.int64), np.empty(len(radii))
         touching, overlaps = _plane_contacts(positions, radii, self.point, self.normal, self._scratch_indices,
                                              self._scratch_overlaps)
-        return touching, np.ascontiguousarray(np.broadcast_to(-self.normal, (len(touching), 3))), overlaps
+        return touching, -self.normal.reshape(1, 3), overlaps       # one normal, particle → plane, shared
 
     def before_step(self, state, dt):
         """Move the plane to its position at t + Δt, point ← point + v Δt, before the particles drift there."""

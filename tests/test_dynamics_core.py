@@ -156,6 +156,31 @@ def test_batched_kernel_matches_the_libm_reference_bond_by_bond(increment_frame)
         np.testing.assert_allclose(mine, theirs, rtol=0, atol=1e-13 * np.abs(theirs).max())
 
 
+def test_loads_equal_the_reference_whatever_the_bond_order():
+    """Shuffled bonds: every slice touches rows all over, the slices' accumulators overlap everywhere
+    (``slice_rows``) and their sums must still equal the reference's."""
+    state = bonded_cluster(4, seed=5, speed=1e-2, spin=1.0)
+    order = np.random.default_rng(0).permutation(state.n_bonds)
+    shuffled = attach_bonds(State.from_particles(state.positions, state.radii, 1000.0, 1e9, 0.3,
+                                                 velocities=state.velocities,
+                                                 angular_velocities=state.angular_velocities),
+                            state.bonds[order], 200e9, 0.3)
+    dt = 0.2 * gershgorin_time_step(shuffled)
+    for current in (state, shuffled):
+        Engine(current, [BondForces(current)], dt).run(10)
+        reference = copy.deepcopy(current)
+        load = np.zeros((current.n_particles, 3)), np.zeros((current.n_particles, 3))
+        BondForces(current, parallel=True).add_forces(current, dt, *load)
+        accumulator = np.zeros((current.n_particles, 6))
+        r = reference
+        bond_kernels.update_bonds_one_by_one(
+            r.positions, r.velocities, r.angular_velocities, dt, r.bonds, r.bond_intact, r.bond_axes,
+            r.bond_alpha_forces, r.bond_stiffness_terms, True, False, np.zeros((r.n_bonds, 4)), 0.0,
+            r.bond_break_time, r.bond_break_mode, accumulator)
+        for mine, theirs in zip(load, (accumulator[:, :3], accumulator[:, 3:])):
+            np.testing.assert_allclose(mine, theirs, rtol=0, atol=1e-13 * np.abs(theirs).max())
+
+
 def test_bond_component_refuses_a_state_rebonded_after_it_was_created():
     state = two_particles()
     component = BondForces(state)

@@ -69,10 +69,11 @@ external_loads_serial, external_loads_parallel = serial_and_parallel(_external_l
 
 
 def kinetic_energy(state) -> float:
-    """Σ ½ m V² + ½ I_p ω² [J]."""
-    return float(0.5 * (state.masses @ np.einsum("ij,ij->i", state.velocities, state.velocities))
-                 + 0.5 * (state.rotary_inertias @ np.einsum("ij,ij->i", state.angular_velocities,
-                                                            state.angular_velocities)))
+    """Σ ½ m V² + ½ I_p ω² [J]. (einsum, not a BLAS dot: right after threaded kernels a threaded
+    BLAS dot of 20,000 values took 2–16 ms instead of 0.3.)"""
+    return float(0.5 * (np.einsum("i,ij,ij->", state.masses, state.velocities, state.velocities)
+                        + np.einsum("i,ij,ij->", state.rotary_inertias, state.angular_velocities,
+                                    state.angular_velocities)))
 
 
 def linear_momentum(state) -> np.ndarray:

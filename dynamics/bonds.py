@@ -660,22 +660,6 @@ def update_bonds_one_by_one(positions, velocities, angular_velocities, dt, bonds
     return broken
 
 
-@njit(cache=True)
-def _newly_broken(break_mode, logged):
-    """Ids of the bonds with a break mode that are not yet ``logged`` (ascending); marks them logged."""
-    count = 0
-    for b in range(break_mode.shape[0]):
-        count += (break_mode[b] > 0) & (not logged[b])
-    ids = np.empty(count, np.int64)
-    count = 0
-    for b in range(break_mode.shape[0]):
-        if break_mode[b] > 0 and not logged[b]:
-            logged[b] = True
-            ids[count] = b
-            count += 1
-    return ids
-
-
 def slice_rows(bonds, slices):
     """(slices, 2) the first and one-past-last particle row that the bonds of each slice touch
     (``_slice_bounds``); (0, 0) for an empty slice. Rows outside stay zero in that slice's accumulator."""
@@ -771,7 +755,8 @@ class BondForces:
 
     def _record(self, state):
         """Append the bonds broken since the last record (ordered by bond id) to ``break_events``."""
-        new = _newly_broken(state.bond_break_mode, self._logged)
+        new = np.flatnonzero((state.bond_break_mode > 0) & ~self._logged)
+        self._logged[new] = True
         middle = 0.5 * (state.positions[state.bonds[new, 0]] + state.positions[state.bonds[new, 1]])
         for bond, point in zip(new, middle):
             self.break_events.append((float(state.time), int(bond), int(state.bond_break_mode[bond]),

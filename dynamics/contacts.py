@@ -203,29 +203,16 @@ def _pair_forces(pairs, candidates, positions, velocities, angular_velocities, r
     return coincident, touching, pressed
 
 
-@numba.njit(cache=True)
-def _type_range(type_id):
-    """(smallest, largest) type id, in one pass."""
-    low = high = type_id[0]
-    for t in type_id:
-        low = min(low, t)
-        high = max(high, t)
-    return low, high
-
-
 def check_particles_unchanged(state, n_particles, n_types, owner):
     """Raise if the particle count changed or a type_id lies outside the parameter tables of ``owner``."""
     if len(state.radii) != n_particles:
         raise ValueError(f"{owner}: the state has {len(state.radii)} particles, the component was set up "
                          f"for {n_particles}; create a new component")
-    if not n_particles:
-        return
-    low, high = _type_range(np.asarray(state.type_id, np.int64))
-    if high >= n_types:
+    if n_particles and int(np.max(state.type_id)) >= n_types:
         bad = int(np.flatnonzero(np.asarray(state.type_id) >= n_types)[0])
         raise ValueError(f"{owner}: particle {bad} has type_id {int(state.type_id[bad])} but the parameters "
                          f"cover types 0..{n_types - 1}")
-    if low < 0:
+    if n_particles and int(np.min(state.type_id)) < 0:
         bad = int(np.flatnonzero(np.asarray(state.type_id) < 0)[0])
         raise ValueError(f"{owner}: particle {bad} has a negative type_id {int(state.type_id[bad])}")
 

@@ -492,7 +492,7 @@ def _load_bond_batch(first, count, positions, velocities, angular_velocities, bo
                      breakable, work):
     """Copy the inputs of bonds first … first + count − 1 (first a multiple of BOND_BATCH) into the
     rows of ``work``, one lane per bond; the constants are one block of ``batched_constants`` (the
-    failure coefficients only if ``breakable``). Element loops: a slice assignment copies 2x slower."""
+    failure coefficients only if ``breakable``). An element loop: a numba slice assignment copies slower."""
     n = BOND_BATCH
     block = first // n
     for k in range((_CONSTANT_ROWS if breakable else _COEFFICIENTS - _TERMS) * n):
@@ -575,6 +575,7 @@ def _store_bond_batch(first, count, positions, velocities, angular_velocities, d
             axes[b, 1, a] = work[(_AXES + 3 + a) * n + lane]
         for k in range(6):
             forces[b, k] = work[(_FORCE + k) * n + lane]
+        # the same as _settle_bond, written out: packing the lane into a result tuple made this loop slower
         mode = int(work[_MODE * n + lane])
         if mode:
             break_mode[b] = mode

@@ -71,7 +71,6 @@ class Engine:
         threaded = n >= integrate.PARALLEL_PARTICLES
         self._half_kick = integrate.half_kick_parallel if threaded else integrate.half_kick_serial
         self._kick_and_drift = integrate.kick_and_drift_parallel if threaded else integrate.kick_and_drift_serial
-        self._external_loads = integrate.external_loads_parallel if threaded else integrate.external_loads_serial
         self.forces = np.zeros((n, 3))
         self.moments = np.zeros((n, 3))
         self.seconds = {name: 0.0 for name in names}
@@ -87,11 +86,13 @@ class Engine:
     # ------------------------------------------------------------------ loop
     def evaluate_forces(self, dt):
         """Resultant forces and moments: external loads plus every component (in order)."""
-        self._external_loads(self.state.external_force, self.forces, self.moments)
+        self.forces[:] = self.state.external_force[:, :3]
+        self.moments[:] = self.state.external_force[:, 3:]
         self._add_component_forces(dt)
 
     def _add_component_forces(self, dt):
-        """Every component adds its loads (in order) to ``forces`` and ``moments``."""
+        """Every component adds its loads (in order) to ``forces`` and ``moments``, which hold the
+        external loads (``evaluate_forces``; in a step, ``kick_and_drift`` resets them)."""
         state, forces, moments = self.state, self.forces, self.moments
         for component in self.components:
             start = clock.perf_counter()

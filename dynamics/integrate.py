@@ -37,7 +37,8 @@ def _kick_and_drift(velocities, angular_velocities, forces, moments, masses, rot
                     prescribed_velocity, positions, accumulated_rotations, external_force, time_step):
     """The half kick by Δt/2 (as ``_half_kick``), then the drift P += V Δt, θ_acc += ω Δt, particle
     by particle in one pass (each particle's data is read once). The loads, spent, are then set
-    to the external ones (``external_force``), where the next force evaluation starts."""
+    to the external ones (``external_force``), where the next force evaluation starts. (The kick
+    is written out in both kernels: an inlined helper taking the arrays made the serial one slower.)"""
     half_step = 0.5 * time_step
     for i in prange(velocities.shape[0]):
         inverse_mass = half_step / masses[i]
@@ -55,22 +56,13 @@ def _kick_and_drift(velocities, angular_velocities, forces, moments, masses, rot
             moments[i, a] = external_force[i, 3 + a]
 
 
-def _external_loads(external_force, forces, moments):
-    """forces ← external_force[:, :3], moments ← external_force[:, 3:] (the start of a force evaluation)."""
-    for i in prange(forces.shape[0]):
-        for a in range(3):
-            forces[i, a] = external_force[i, a]
-            moments[i, a] = external_force[i, 3 + a]
-
-
 half_kick_serial, half_kick_parallel = serial_and_parallel(_half_kick)
 kick_and_drift_serial, kick_and_drift_parallel = serial_and_parallel(_kick_and_drift)
-external_loads_serial, external_loads_parallel = serial_and_parallel(_external_loads)
 
 
 def kinetic_energy(state) -> float:
-    """Σ ½ m V² + ½ I_p ω² [J]. (einsum, not a BLAS dot: right after threaded kernels a threaded
-    BLAS dot of 20,000 values took 2–16 ms instead of 0.3.)"""
+    """Σ ½ m V² + ½ I_p ω² [J] (by einsum, not a BLAS dot: right after the threaded kernels a
+    threaded BLAS dot contends with their spinning threads)."""
     return float(0.5 * (np.einsum("i,ij,ij->", state.masses, state.velocities, state.velocities)
                         + np.einsum("i,ij,ij->", state.rotary_inertias, state.angular_velocities,
                                     state.angular_velocities)))

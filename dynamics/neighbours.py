@@ -249,7 +249,7 @@ class NeighbourList:
         if seen is None or len(seen) != len(bond_intact):
             changed = None
         else:
-            changed = np.flatnonzero(seen != bond_intact)       # 20 us for the kit's 94,709 bonds
+            changed = np.flatnonzero(seen != bond_intact)
             if changed.size == 0:
                 return self._candidates
         if changed is None or bond_intact[changed].any():

@@ -55,21 +55,15 @@ def _wall_forces(touching, normals, overlaps, wall_velocity, velocities, angular
     return wall_force
 
 
-@numba.njit(cache=True, inline="always")
-def _plane_overlap(positions, radii, point, normal, i):
-    """δ_n = r − (P − P₀)·n̂ of particle i (m)."""
-    return radii[i] - ((positions[i, 0] - point[0]) * normal[0] + (positions[i, 1] - point[1]) * normal[1]
-                       + (positions[i, 2] - point[2]) * normal[2])
-
-
 @numba.njit(cache=True)
 def _plane_contacts(positions, radii, point, normal, scratch_indices, scratch_overlaps):
-    """The particles that overlap the plane (δ_n > 0): (indices, δ_n [m]).
+    """The particles that overlap the plane, δ_n = r − (P − P₀)·n̂ > 0: (indices, δ_n [m]).
 
     One pass over the particles into the (n,) scratch arrays, of which the touching few are copied."""
     count = 0
     for i in range(positions.shape[0]):
-        overlap = _plane_overlap(positions, radii, point, normal, i)
+        overlap = radii[i] - ((positions[i, 0] - point[0]) * normal[0] + (positions[i, 1] - point[1]) * normal[1]
+                              + (positions[i, 2] - point[2]) * normal[2])
         if overlap > 0.0:
             scratch_indices[count] = i
             scratch_overlaps[count] = overlap

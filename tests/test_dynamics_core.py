@@ -267,8 +267,9 @@ def test_constant_force_and_gravity_are_integrated_exactly():
 
 
 def test_threaded_integration_kernels_equal_the_serial_ones_and_the_formulas():
-    """half kick, kick-and-drift and the external-load copy: threaded = serial bit for bit, and all =
-    the SPEC 3.1 formulas written with NumPy (fixed DOFs take their prescribed velocity)."""
+    """half kick and kick-and-drift (which also resets the loads to the external ones): threaded =
+    serial bit for bit, and all = the SPEC 3.1 formulas written with NumPy (fixed DOFs take their
+    prescribed velocity)."""
     from dynamics import integrate
 
     rng = np.random.default_rng(3)
@@ -299,10 +300,6 @@ def test_threaded_integration_kernels_equal_the_serial_ones_and_the_formulas():
     np.testing.assert_allclose(results[0][1], omegas, rtol=1e-15)
     np.testing.assert_allclose(results[0][2], start[2] + velocities * 0.5, rtol=1e-15)
     np.testing.assert_allclose(results[0][3], start[3] + omegas * 0.5, rtol=1e-15)
-    for copy_loads in (integrate.external_loads_serial, integrate.external_loads_parallel):
-        copy_loads(external, forces, moments)
-        np.testing.assert_array_equal(forces, external[:, :3])
-        np.testing.assert_array_equal(moments, external[:, 3:])
 
 
 def test_cundall_damping_hand_values():

@@ -10,6 +10,11 @@ summing of the per-slice accumulators) is timed for:
 - ``batch_serial``: the batch kernel compiled without threads;
 - ``batch_threads_K``: the threaded batch kernel on K threads.
 
+``phases_1_thread`` splits one serial batch update into its three phases, timed as load alone,
+load + advance and all three (their differences): copying each bond's inputs into the batch
+buffer (particle gathers, x̂, ŷ, F_α, constants), the vectorised arithmetic, and writing x̂, ŷ,
+F_α back plus adding the end loads (Δt = 0, so the state does not change between calls).
+
 Each variant works on its own copy of the state; the variants take turns, ``--repeats``
 rounds of ``--calls`` calls, and the median per call is reported (ratios in one invocation
 are what to compare: the machine is shared).
@@ -28,7 +33,48 @@ import numba
 import numpy as np
 
 from dynamic_throughput import build, lattice_specimen
+from dynamics import bonds as bond_kernels
 from dynamics.bonds import BondForces, update_bonds_one_by_one
+
+
+@numba.njit
+def batch_phases(phases, state_arrays, terms, coefficients, constants, accumulator, work):
+    """One serial pass of the batch kernel over every bond, stopping after ``phases`` (1 load,
+    2 + advance, 3 + store) of each batch, with Δt = 0."""
+    positions, velocities, angular_velocities, bonds, intact, axes, forces, break_time, break_mode = state_arrays
+    n = bond_kernels.BOND_BATCH
+    for start in range(0, bonds.shape[0], n):
+        count = min(n, bonds.shape[0] - start)
+        bond_kernels._load_bond_batch(start, count, positions, velocities, angular_velocities, bonds, axes, forces,
+                                      constants, True, work)
+        if phases >= 2:
+            bond_kernels._advance_bond_batch(count, 0.0, True, True, work)
+        if phases >= 3:
+            bond_kernels._store_bond_batch(start, count, positions, velocities, angular_velocities, 0.0, bonds,
+                                           intact, axes, forces, terms, True, True, coefficients, 0.0, break_time,
+                                           break_mode, accumulator, work)
+
+
+def phase_seconds(state, calls, repeats):
+    """Median seconds of the load, advance and store phases of one serial update (``batch_phases``)."""
+    component = BondForces(state, parallel=False)
+    arrays = (state.positions, state.velocities, state.angular_velocities, state.bonds, state.bond_intact,
+              state.bond_axes, state.bond_alpha_forces, state.bond_break_time, state.bond_break_mode)
+    accumulator = np.zeros((state.n_particles, 6))
+    work = np.zeros_like(component.workspaces[0])
+    times = {phases: [] for phases in (1, 2, 3)}
+    for phases in times:                                 # compile and warm
+        batch_phases(phases, arrays, state.bond_stiffness_terms, component.failure_coefficients,
+                     component.constants, accumulator, work)
+    for _ in range(repeats):
+        for phases in times:
+            start = time.perf_counter()
+            for _ in range(calls):
+                batch_phases(phases, arrays, state.bond_stiffness_terms, component.failure_coefficients,
+                             component.constants, accumulator, work)
+            times[phases].append((time.perf_counter() - start) / calls)
+    load, advanced, stored = (float(np.median(times[phases])) for phases in (1, 2, 3))
+    return {"load": load, "advance": advanced - load, "store": stored - advanced, "all": stored}
 
 
 def reference_update(state, component, dt, accumulator, forces, moments):
@@ -86,6 +132,8 @@ def main():
                 call()
             times[name].append((time.perf_counter() - start) / args.calls)
     median = {name: float(np.median(values)) for name, values in times.items()}
+    numba.set_num_threads(1)
+    phases = phase_seconds(copy.deepcopy(engine.state), args.calls, args.repeats)
     bonds = engine.state.n_bonds
     out = {"benchmark": "bond_kernel", "scene": source, "machine": {
         "platform": platform.platform(), "cpus": os.cpu_count(), "numba": numba.__version__,
@@ -94,7 +142,8 @@ def main():
         "repeats": args.repeats,
         "seconds_per_update": median,
         "bond_updates_per_s": {name: bonds / seconds for name, seconds in median.items()},
-        "speed_up_over_reference": {name: median["reference"] / seconds for name, seconds in median.items()}}
+        "speed_up_over_reference": {name: median["reference"] / seconds for name, seconds in median.items()},
+        "phases_1_thread_seconds": phases}
     print(json.dumps(out, indent=2))
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 import math
 import platform
+import textwrap
 import time
 from pathlib import Path
 
@@ -14,17 +15,35 @@ def format_value(value):
     return f"{value:.6g}"
 
 
+CASE_WIDTH, QUANTITY_WIDTH = 44, 34
+
+
+def _wrap(text, width):
+    """Lines of at most `width` characters, broken at spaces where possible; never drops text."""
+    return textwrap.wrap(str(text), width, break_long_words=True, break_on_hyphens=False) or [""]
+
+
 def terminal_table(reports):
-    """Fixed-width table: case | quantity | computed | reference | error | tol | s | ok."""
-    lines = [f"{'case':<44} {'quantity':<34} {'computed':>13} {'reference':>13} {'rel. error':>10} "
-             f"{'tol':>7} {'s':>7}  ok"]
+    """Fixed-width table: case | quantity | computed | reference | error | tol | s | ok.
+
+    Case and quantity names longer than their columns wrap onto continuation lines (the numbers
+    stay on the first line), so distinct names always print distinctly.
+    """
+    lines = [f"{'case':<{CASE_WIDTH}} {'quantity':<{QUANTITY_WIDTH}} {'computed':>13} {'reference':>13} "
+             f"{'rel. error':>10} {'tol':>7} {'s':>7}  ok"]
     lines.append("-" * len(lines[0]))
     for report in reports:
         for row in report.rows:
             tolerance = "-" if row.tolerance is None else f"{row.tolerance:.0e}"
-            lines.append(f"{row.case[:44]:<44} {row.quantity[:34]:<34} {format_value(row.computed):>13} "
+            case, quantity = _wrap(row.case, CASE_WIDTH), _wrap(row.quantity, QUANTITY_WIDTH)
+            lines.append(f"{case[0]:<{CASE_WIDTH}} {quantity[0]:<{QUANTITY_WIDTH}} "
+                         f"{format_value(row.computed):>13} "
                          f"{format_value(row.reference):>13} {row.relative_error:>10.2e} {tolerance:>7} "
                          f"{row.seconds:>7.3f}  {'yes' if row.passed else 'NO'}")
+            for extra in range(1, max(len(case), len(quantity))):
+                more_case = case[extra] if extra < len(case) else ""
+                more_quantity = quantity[extra] if extra < len(quantity) else ""
+                lines.append(f"{more_case:<{CASE_WIDTH}} {more_quantity}".rstrip())
     return "\n".join(lines)
 
 

@@ -124,8 +124,14 @@ def section_masks(positions, bonds, band, axis, centre=None):
     return particles, np.abs(middle - centre) <= band
 
 
-def slice_plot(positions, radii, bonds, intact, break_mode, path, title="", band=None):
-    """Two sections (mid-height XY, and XZ through the middle): bonds intact/broken by mode, and damage D_m."""
+DAMAGE_LABEL = "damage D_m = 1 − B/B₀ (bonds lost per particle)"
+
+
+def slice_figure(positions, radii, bonds, intact, break_mode, title="", band=None):
+    """Two sections (mid-height XY, and XZ through the middle): bonds intact/broken by mode, and damage D_m.
+
+    Returns the open figure, laid out so that no title is cut (``slice_plot`` saves and closes it).
+    """
     plt = _pyplot()
     from matplotlib.collections import LineCollection
 
@@ -148,20 +154,27 @@ def slice_plot(positions, radii, bonds, intact, break_mode, path, title="", band
         shown = ax.scatter(1e3 * positions[particles, u], 1e3 * positions[particles, v],
                            s=(1e3 * radii[particles]) ** 2 * 6, c=damage[particles], cmap="magma_r", vmin=0, vmax=1)
         ax.set_aspect("equal")
-        ax.set_title(f"damage D_m = 1 − B/B₀, {name}")
-        figure.colorbar(shown, ax=ax, shrink=0.7)
+        ax.set_title(f"damage D_m, {name}")
+        colourbar = figure.colorbar(shown, ax=ax, shrink=0.7)
+        colourbar.set_label(DAMAGE_LABEL)
         for ax in axes[row]:
             ax.set_xlabel("xyz"[u] + " [mm]")
             ax.set_ylabel("xyz"[v] + " [mm]")
     if title:
         figure.suptitle(title)
-    return save_figure(figure, path)
+    figure.tight_layout()
+    return figure
+
+
+def slice_plot(positions, radii, bonds, intact, break_mode, path, title="", band=None):
+    """``slice_figure`` saved as a PNG at ``path``; returns the path."""
+    return save_figure(slice_figure(positions, radii, bonds, intact, break_mode, title, band), path)
 
 
 def save_figure(figure, path):
-    """Tight layout, PNG at 120 dpi, close; returns the path."""
+    """Tight layout, PNG at 120 dpi (cropped to what is drawn, so no title is cut), close; returns the path."""
     figure.tight_layout()
-    figure.savefig(path, dpi=120)
+    figure.savefig(path, dpi=120, bbox_inches="tight")
     _pyplot().close(figure)
     return Path(path)
 

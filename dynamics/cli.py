@@ -1,58 +1,99 @@
 """``bondframe uniaxial | cube | brazilian | impact``: the laboratory tests from the command line.
 
-Hooked into ``bondframe/cli.py`` through ``add_commands(subparsers)``. Every SPEC 4.2
-parameter can be set: ``--preset`` picks a starting point, ``--scene FILE`` (JSON/TOML)
-and ``--set KEY=VALUE`` change any parameter of ``dynamics.scene.SceneParameters``.
-Ctrl-C leaves a checkpoint in ``--out``; the same command with ``--resume`` continues.
+Hooked into ``bondframe/cli.py`` through ``add_commands(subparsers)``. Every scene parameter
+(``dynamics.scene.SceneParameters``) can be set: ``--preset`` picks a starting point,
+``--scene FILE`` (JSON/TOML) and ``--set KEY=VALUE`` change any of them. Before any work the
+command checks its options, the output folder and that the specimen is the one the test
+needs. Ctrl-C (or SIGTERM) ends the run at a step boundary with a checkpoint in ``--out``;
+the same command with ``--resume`` continues it and gives the uninterrupted run's results.
 """
 from __future__ import annotations
 
+import argparse
 import json
+import math
+import re
 import sys
 from pathlib import Path
 
-from .scene import PRESETS, load_scene_file, parameters_from_mapping, preset
+from .interrupts import RunInterrupted
+from .scene import PRESETS, check_specimen_for, load_scene_file, parameters_from_mapping, preset
+from .timestep import TimeStepError
+
+#: Exit status of a run ended by a signal (128 + the signal number, as shells report it).
+SIGNAL_EXIT = {"SIGINT": 130, "SIGTERM": 143}
+
+# argparse reads "-1e-5" as an option unless told that it is a number (Python < 3.13)
+_NEGATIVE_NUMBER = re.compile(r"^-\.?\d")
+
+
+def _number(kind, minimum=None, strict=True):
+    """argparse type: a finite ``kind`` (int or float) above ``minimum`` (or at least it, when not strict)."""
+    def convert(text):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not {'a whole number' if kind is int else 'a number'}")
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"{text} is not a finite number")
+        if minimum is not None and (value <= minimum if strict else value < minimum):
+            raise argparse.ArgumentTypeError(f"{text} must be {'>' if strict else '>='} {minimum:g}")
+        return value
+    convert.__name__ = kind.__name__
+    return convert
+
+
+def _steps_or_auto(text):
+    """argparse type of --checkpoint-every: ``auto`` or a whole number of steps ≥ 1."""
+    return text if text == "auto" else _number(int, 1, strict=False)(text)
 
 
 def _common(parser, default_preset):
-    parser.add_argument("--preset", default=default_preset, choices=sorted(PRESETS),
-                        help=f"starting parameter set (default: {default_preset})")
+    parser._negative_number_matcher = _NEGATIVE_NUMBER
+    parser.add_argument("--preset", choices=sorted(PRESETS),
+                        help=f"starting parameter set (default: {default_preset}, or the scene file's)")
+    parser.set_defaults(default_preset=default_preset)
     parser.add_argument("--scene", help="JSON or TOML scene file: any SceneParameters keys (and 'preset')")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="override one parameter, e.g. --set bond_tensile_strength_pa=4e7 (repeatable)")
-    parser.add_argument("--seed", type=int, help="random seed of the packing and the bond strengths")
+    parser.add_argument("--seed", type=_number(int, 0, strict=False),
+                        help="random seed of the packing and the bond strengths")
     parser.add_argument("--out", required=True, help="output folder")
-    parser.add_argument("--resume", action="store_true", help="continue the interrupted run in --out")
+    parser.add_argument("--resume", action="store_true",
+                        help="continue the interrupted run in --out (its saved inputs are used)")
+    parser.add_argument("--overwrite", action="store_true", help="replace a run already in --out")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--no-plots", action="store_true", help="skip the figures")
     parser.add_argument("--serial", action="store_true", help="single-threaded bond kernel")
+    parser.add_argument("--checkpoint-every", type=_steps_or_auto, default="auto", metavar="STEPS|auto",
+                        help="steps between checkpoints; auto (default): every 2 %% of the expected steps or "
+                             "60 s of wall time, whichever comes first")
 
 
 def add_commands(subparsers):
     """Add the ``uniaxial``, ``cube``, ``brazilian`` and ``impact`` sub-commands."""
     for name, default, help_text, handler in (
-            ("uniaxial", "small", "uniaxial compression of a cylinder (SPEC 4.3)", uniaxial_command),
-            ("cube", "cube_small", "compression of a cube between platens (SPEC 4.5)", cube_command),
-            ("brazilian", "disc_small", "Brazilian splitting of a disc, 2P/(π D t) (SPEC 4.5)", brazilian_command)):
+            ("uniaxial", "small", "uniaxial compression of a cylinder", uniaxial_command),
+            ("cube", "cube_small", "compression of a cube between platens", cube_command),
+            ("brazilian", "disc_small", "Brazilian splitting of a disc, 2P/(π D t)", brazilian_command)):
         parser = subparsers.add_parser(name, help=help_text, description=help_text)
         _common(parser, default)
         _platen_options(parser)
-        parser.set_defaults(handler=handler)
-    parser = subparsers.add_parser("impact", help="steel sphere on a concrete disc at several speeds (SPEC 4.5)")
+        parser.set_defaults(handler=handler, test=name)
+    parser = subparsers.add_parser("impact", help="steel sphere on a concrete disc at several speeds")
     _common(parser, "impact_disc")
-    parser.add_argument("--speeds", type=float, nargs="+", default=[5.0, 10.0, 20.0, 40.0],
-                        help="impact speeds [m/s]")
-    parser.add_argument("--sphere-radius", type=float, default=0.010, help="steel sphere radius [m]")
-    parser.add_argument("--duration", type=float, default=None, help="simulated time per impact [s]")
-    parser.set_defaults(handler=impact_command)
+    parser.add_argument("--speeds", type=_number(float, 0.0), nargs="+", default=[5.0, 10.0, 20.0, 40.0],
+                        help="impact speeds [m/s] (> 0)")
+    parser.add_argument("--sphere-radius", type=_number(float, 0.0), default=0.010, help="steel sphere radius [m]")
+    parser.add_argument("--duration", type=_number(float, 0.0), default=None, help="simulated time per impact [s]")
+    parser.set_defaults(handler=impact_command, test="impact")
 
 
 def _platen_options(parser):
-    parser.add_argument("--strain-per-sample", type=float, default=1e-5,
+    parser.add_argument("--strain-per-sample", type=_number(float, 0.0), default=1e-5,
                         help="platen travel / h₀ between two rows of series.csv (default 1e-5)")
-    parser.add_argument("--checkpoint-every", type=int, default=20000, help="steps between checkpoints")
-    parser.add_argument("--snapshot-strains", type=float, nargs="*", default=[],
-                        help="axial strains at which to write extra VTU snapshots")
+    parser.add_argument("--snapshot-strains", type=_number(float, 0.0), nargs="*", default=[],
+                        help="axial strains (> 0) at which to write extra VTU snapshots")
 
 
 def _parse_value(text):
@@ -73,14 +114,12 @@ def parameters_from_args(args):
     if args.seed is not None:
         overrides["seed"] = args.seed
     if args.scene:
-        return load_scene_file(args.scene, **overrides)
-    return preset(args.preset, **overrides)
+        return load_scene_file(args.scene, args.preset, **overrides)
+    return preset(args.preset or getattr(args, "default_preset", "small"), **overrides)
 
 
 def example_arguments(description, default_out, default_preset, argv=None):
     """The command line of the example scripts: ``[OUT] [--seed N] [--preset NAME]``."""
-    import argparse
-
     parser = argparse.ArgumentParser(description=description, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("out", nargs="?", default=default_out)
     parser.add_argument("--seed", type=int, default=0)
@@ -95,17 +134,91 @@ def _fail(message):
     return 2
 
 
-def _run_platen(args, label):
+def check_output_folder(path) -> Path:
+    """The output folder, created if needed; ValueError in one line when it is no usable folder."""
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out}: exists and is not a folder")
+    for parent in out.parents:
+        if parent.exists() and not parent.is_dir():
+            raise ValueError(f"--out {out}: {parent} is a file, not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".write_test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as error:
+        raise ValueError(f"--out {out}: cannot write there ({error.strerror or error})") from None
+    return out
+
+
+def _check_options(args, parameters):
+    """Options that depend on the scene (the platen travel of one step, the strain limit)."""
+    per_step = parameters.strain_rate_per_s * parameters.time_step_s
+    if getattr(args, "strain_per_sample", None) is not None and args.strain_per_sample < per_step:
+        raise ValueError(f"--strain-per-sample {args.strain_per_sample:g} is less than the platen travel of one "
+                         f"step, ε̇ Δt = {per_step:g}; give at least that")
+    for level in getattr(args, "snapshot_strains", []):
+        if level > parameters.max_strain:
+            raise ValueError(f"--snapshot-strains {level:g} exceeds max_strain = {parameters.max_strain:g}")
+
+
+def _prepare(args):
+    """(output folder, run status, scene parameters or None when resuming); ValueError on bad input."""
+    from .labtests.uniaxial import run_status
+
+    out = check_output_folder(args.out)
+    status = run_status(out)
+    if args.resume:
+        if args.scene or args.set or args.preset or args.seed is not None:
+            print(f"note: --resume continues the run in {out} with its saved inputs; --preset, --scene, --set "
+                  "and --seed are ignored", file=sys.stderr)
+        if status == "absent":
+            raise ValueError(f"nothing to resume in {out}: no run.json and checkpoint.npz from an earlier run")
+        saved = json.loads((out / "run.json").read_text())
+        if saved.get("label") != args.test:
+            raise ValueError(f"{out} holds a {saved.get('label')} run; resume it with "
+                             f"'bondframe {saved.get('label')} --out {out} --resume'")
+        return out, status, None
+    if status != "absent" and not args.overwrite:
+        what = "a finished" if status == "finished" else "an unfinished"
+        raise ValueError(f"{out} already holds {what} run; continue it with --resume, replace it with "
+                         "--overwrite, or choose another --out")
+    parameters = parameters_from_args(args)
+    check_specimen_for(args.test, parameters)
+    _check_options(args, parameters)
+    return out, status, parameters
+
+
+def _interrupted(error, out):
+    if isinstance(error, RunInterrupted):
+        print(f"\ninterrupted by {error.signal_name} at step {error.step}: checkpoint written in {out}; "
+              "continue with the same command and --resume", file=sys.stderr)
+        return SIGNAL_EXIT.get(error.signal_name, 130)
+    print(f"\ninterrupted: the last checkpoint in {out} is intact; continue with --resume", file=sys.stderr)
+    return 130
+
+
+def _time_step_message(error):
+    return f"{error}".replace("; pass force=True to run anyway", "") + \
+        "; choose a smaller step with --set time_step_s=VALUE"
+
+
+def _run_platen(args):
     from .labtests.uniaxial import run_platen_test
     from .scene import build_specimen, make_packing
 
-    out = Path(args.out)
+    label = args.test
     try:
-        if args.resume:
-            specimen = None
-        else:
-            parameters = parameters_from_args(args)
-            out.mkdir(parents=True, exist_ok=True)
+        out, status, parameters = _prepare(args)
+        if status == "finished" and args.resume:
+            summary = json.loads((out / "summary.json").read_text())
+            print(f"{label}: the run in {out} already finished ({summary['steps']} steps, "
+                  f"{summary['stop_reason']}); nothing to do")
+            print(format_summary(summary))
+            return 0
+        specimen = None
+        if parameters is not None:
             specimen = build_specimen(parameters, make_packing(parameters, out / "packing.npz"))
             print(f"{label}: {specimen.fabric['particles']} particles, {specimen.fabric['bonds']} bonds "
                   f"({specimen.fabric['bonds_per_particle_mean']:.2f} per particle), seed {parameters.seed}")
@@ -113,15 +226,12 @@ def _run_platen(args, label):
                                   checkpoint_every=args.checkpoint_every, snapshot_strains=args.snapshot_strains,
                                   progress=not args.no_progress, resume=args.resume, label=label,
                                   parallel=False if args.serial else None)
+    except TimeStepError as error:
+        return _fail(_time_step_message(error))
     except (ValueError, FileNotFoundError) as error:
         return _fail(error)
-    except KeyboardInterrupt:
-        print(f"\ninterrupted: checkpoint written in {out}; continue with the same command and --resume",
-              file=sys.stderr)
-        return 130
-    if label == "brazilian":
-        from .labtests.brazilian import splitting_summary
-        summary = splitting_summary(out)
+    except KeyboardInterrupt as error:
+        return _interrupted(error, args.out)
     if not args.no_plots:
         from .plots import platen_test_figures
         platen_test_figures(out)
@@ -149,36 +259,37 @@ def format_summary(summary) -> str:
 
 
 def uniaxial_command(args):
-    return _run_platen(args, "uniaxial")
+    return _run_platen(args)
 
 
-def cube_command(args):
-    return _run_platen(args, "cube")
-
-
-def brazilian_command(args):
-    return _run_platen(args, "brazilian")
+cube_command = brazilian_command = uniaxial_command
 
 
 def impact_command(args):
-    from .labtests.impact import impact_series, impact_figure
+    from .labtests.impact import impact_figure, impact_series
 
     try:
-        parameters = parameters_from_args(args)
-        rows = impact_series(parameters, args.speeds, args.out, sphere_radius_m=args.sphere_radius,
-                             duration_s=args.duration, progress=not args.no_progress,
-                             parallel=False if args.serial else None)
-    except ValueError as error:
+        out, status, parameters = _prepare(args)
+        if status == "finished" and args.resume:
+            rows = json.loads((out / "impact.json").read_text())["runs"]
+            print(f"impact: the run in {out} already finished ({len(rows)} speeds); nothing to do")
+        else:
+            rows = impact_series(parameters, args.speeds, out, sphere_radius_m=args.sphere_radius,
+                                 duration_s=args.duration, progress=not args.no_progress,
+                                 parallel=False if args.serial else None, resume=args.resume,
+                                 checkpoint_every=args.checkpoint_every)
+    except TimeStepError as error:
+        return _fail(_time_step_message(error))
+    except (ValueError, FileNotFoundError) as error:
         return _fail(error)
-    except KeyboardInterrupt:
-        print("\ninterrupted: the speeds finished so far are in impact.json", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as error:
+        return _interrupted(error, args.out)
     if not args.no_plots:
-        impact_figure(args.out)
+        impact_figure(out)
     for row in rows:
         print(f"  v = {row['speed_m_s']:5.1f} m/s: {row['broken_bonds']} broken bonds "
               f"({100 * row['broken_fraction']:.1f} %), {row['fragments']} fragments")
     return 0
 
 
-__all__ = ["add_commands", "parameters_from_args", "parameters_from_mapping"]
+__all__ = ["add_commands", "check_output_folder", "parameters_from_args", "parameters_from_mapping"]

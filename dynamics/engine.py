@@ -14,6 +14,7 @@ import numpy as np
 
 from . import integrate
 from .integrate import kinetic_energy
+from .interrupts import DeferredInterrupts, RunInterrupted
 from .timestep import TimeStepError, gershgorin_time_step, state_rayleigh_time_step
 
 
@@ -46,6 +47,8 @@ class Engine:
         names = [c.name for c in ordered]
         if len(set(names)) != len(names):
             raise ValueError(f"component names must be unique, got {names}")
+        if stability_bound is None and histories is not None and "engine/stability_bound" in histories:
+            stability_bound = histories["engine/stability_bound"]     # the bound of the run as it started
         self.stability_bound = gershgorin_time_step(state) if stability_bound is None else float(stability_bound)
         if time_step is None:
             if not np.isfinite(self.stability_bound):
@@ -78,6 +81,7 @@ class Engine:
         self._checked_energy = None
         self._growth_streak = 0
         self._steps_run = 0
+        self.resumed = histories is not None     #: restored from a checkpoint (outputs append)
         if histories is None:
             self.evaluate_forces(0.0)
         else:
@@ -149,23 +153,34 @@ class Engine:
                               f"bound {self.stability_bound:.4g} s)")
 
     def run(self, steps, output=None, progress=False, stop=None):
-        """Run ``steps`` steps (or until ``stop(engine)`` is true); ``output`` records as it goes."""
+        """Run ``steps`` steps (or until ``stop(engine)`` is true); ``output`` records as it goes.
+
+        ``stop`` is asked after each step and before ``output.after_step``, so a checkpoint of
+        that step holds what the stop test kept (``output`` saves its ``extras``).
+
+        SIGINT and SIGTERM end the run at the next step boundary (``dynamics.interrupts``):
+        ``output`` writes its checkpoint, then ``RunInterrupted`` is raised. At a normal end the
+        output checkpoints too; after an error inside a step it does not (that state is half a
+        step), so the last periodic checkpoint stays the one to resume from.
+        """
         iterator = range(int(steps))
         if progress:
             from tqdm import tqdm
             iterator = tqdm(iterator, desc="DEM", unit="step", mininterval=1.0)
         if output is not None:
             output.start(self)
-        try:
+        with DeferredInterrupts() as interrupts:
             for _ in iterator:
                 self.step()
+                done = stop is not None and stop(self)    # before the output: a checkpoint holds its state
                 if output is not None:
                     output.after_step(self)
-                if stop is not None and stop(self):
+                if done or interrupts.received:
                     break
-        finally:
             if output is not None:
                 output.flush(self)
+        if interrupts.received:
+            raise RunInterrupted(interrupts.received, self.state.step)
         return self
 
     # --------------------------------------------------------------- report
@@ -179,7 +194,8 @@ class Engine:
         """Checkpoint data of the engine and its components."""
         out = {"engine/forces": self.forces, "engine/moments": self.moments,
                "engine/checked_energy": np.array(np.nan if self._checked_energy is None else self._checked_energy),
-               "engine/growth_streak": np.array(self._growth_streak)}
+               "engine/growth_streak": np.array(self._growth_streak),
+               "engine/stability_bound": np.array(self.stability_bound)}
         for component in self.components:
             if hasattr(component, "get_history"):
                 for key, value in component.get_history().items():

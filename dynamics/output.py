@@ -8,7 +8,9 @@ checkpoint before appending again.
 from __future__ import annotations
 
 import csv
+import json
 import os
+import time as clock
 from pathlib import Path
 
 import numpy as np
@@ -28,15 +30,25 @@ DEFAULT_QUANTITIES = {
 BREAK_LOG_COLUMNS = ("time", "bond", "mode", "x", "y", "z")
 
 
-def save_checkpoint(path, engine):
-    """Write the state and all histories to ``path`` (npz), atomically (tmp file + rename)."""
+def save_checkpoint(path, engine, extras=None):
+    """Write the state, all histories and those of ``extras`` (name → object with
+    ``get_history()``, stored as ``name/key``) to ``path`` (npz), atomically: a temporary file
+    renamed over the old one, so a kill during the write leaves the previous checkpoint whole."""
     path = Path(path)
     arrays = {f"state/{k}": v for k, v in engine.state.as_arrays().items()}
     arrays.update({f"history/{k}": np.asarray(v) for k, v in engine.histories().items()})
+    for name, owner in (extras or {}).items():
+        arrays.update({f"history/{name}/{k}": np.asarray(v) for k, v in owner.get_history().items()})
     arrays["meta/time_step"] = np.array(engine.time_step)
     temporary = path.with_name(path.name + ".tmp.npz")
     np.savez(temporary, **arrays)
     os.replace(temporary, path)
+
+
+def histories_of(histories, name) -> dict:
+    """The entries ``name/key`` of a checkpoint's histories as {key: value}."""
+    prefix = f"{name}/"
+    return {key[len(prefix):]: value for key, value in histories.items() if key.startswith(prefix)}
 
 
 def load_checkpoint(path):
@@ -81,24 +93,57 @@ def _truncate_csv(path, keep):
         writer.writerows(rows[:1] + [row for row in rows[1:] if row and keep(row)])
 
 
+#: Automatic checkpoints: at most this share of the expected steps apart …
+CHECKPOINT_STEP_FRACTION = 0.02
+#: … and at most this many wall-clock seconds apart, whichever comes first …
+CHECKPOINT_SECONDS = 60.0
+#: … but at least this many times the last write's duration apart (cost ≤ 1/50 = 2 % of run time).
+CHECKPOINT_COST_FACTOR = 50.0
+
+
 class RunOutput:
     """Records a run into ``directory``: ``series.csv`` every ``series_every`` steps,
     ``breakage.csv`` as bonds break, ``snapshot_<step>.vtu`` every ``snapshot_every`` steps,
-    ``checkpoint.npz`` every ``checkpoint_every`` steps and when the run ends or is interrupted.
+    ``checkpoint.npz`` periodically and when the run ends or is interrupted.
 
     ``quantities``: name → f(engine) → number (default ``DEFAULT_QUANTITIES``);
-    ``bonds``: the ``BondForces`` component whose ``break_events`` are logged.
+    ``bonds``: the ``BondForces`` component whose ``break_events`` are logged; ``extras``:
+    name → object with ``get_history()`` whose state goes into every checkpoint (a driver's
+    stop test, say).
+
+    ``checkpoint_every``: None (only at the end), a step count, or ``"auto"`` with
+    ``expected_steps``: a checkpoint when 2 % of the expected steps or 60 s of wall time have
+    passed since the last one, whichever comes first, but never sooner than 50 × the last
+    write took (see the module constants). A hard kill then loses at most
+    max(2 % of the run, 50 × the write time) and at most 60 s of work above that floor.
+
+    A new run (``engine.resumed`` false) starts the files afresh and writes a checkpoint at
+    its first step; a resumed one cuts them back to the checkpoint and appends.
     """
 
     def __init__(self, directory, quantities=None, series_every=100, snapshot_every=None,
-                 checkpoint_every=None, bonds=None):
+                 checkpoint_every=None, bonds=None, extras=None, expected_steps=None):
         self.directory = Path(directory)
         self.quantities = dict(DEFAULT_QUANTITIES if quantities is None else quantities)
         self.series_every = series_every
         self.snapshot_every = snapshot_every
+        self.automatic = checkpoint_every == "auto"
+        if self.automatic:
+            if not (expected_steps and expected_steps > 0):
+                raise ValueError("checkpoint_every='auto' needs expected_steps > 0")
+            checkpoint_every = max(1, int(np.ceil(CHECKPOINT_STEP_FRACTION * expected_steps)))
+        elif checkpoint_every is not None and (isinstance(checkpoint_every, bool)
+                                               or not isinstance(checkpoint_every, (int, np.integer))
+                                               or checkpoint_every < 1):
+            raise ValueError(f"checkpoint_every must be a whole number of steps >= 1, 'auto' or None; "
+                             f"got {checkpoint_every!r}")
         self.checkpoint_every = checkpoint_every
         self.bonds = bonds
+        self.extras = dict(extras or {})
+        self.checkpoints_written = 0
+        self.checkpoint_seconds = 0.0          #: wall time spent writing checkpoints
         self._events_written = 0
+        self._last_checkpoint = (0, 0.0, 0.0)  # (step, clock, write seconds)
 
     @property
     def checkpoint_path(self):
@@ -109,20 +154,39 @@ class RunOutput:
         self.directory.mkdir(parents=True, exist_ok=True)
         state = engine.state
         series = self.directory / "series.csv"
-        header = ["step", "time", *self.quantities]
-        if series.exists():
-            _truncate_csv(series, lambda row: int(row[0]) <= state.step)
-        else:
-            with open(series, "w", newline="") as handle:
-                csv.writer(handle).writerow(header)
-            self._write_series(engine)
         log = self.directory / "breakage.csv"
-        if log.exists():
+        if engine.resumed and series.exists() and log.exists():
+            _truncate_csv(series, lambda row: int(row[0]) <= state.step)
             _truncate_csv(log, lambda row: float(row[0]) <= state.time)
         else:
+            with open(series, "w", newline="") as handle:
+                csv.writer(handle).writerow(["step", "time", *self.quantities])
+            self._write_series(engine)
             with open(log, "w", newline="") as handle:
                 csv.writer(handle).writerow(BREAK_LOG_COLUMNS)
         self._events_written = len(self.bonds.break_events) if self.bonds is not None else 0
+        self._last_checkpoint = (state.step, clock.perf_counter(), 0.0)
+        if self.checkpoint_every and not engine.resumed:
+            self.checkpoint(engine)
+
+    def checkpoint(self, engine):
+        """Write ``checkpoint.npz`` now (state, histories, extras)."""
+        start = clock.perf_counter()
+        save_checkpoint(self.checkpoint_path, engine, self.extras)
+        end = clock.perf_counter()
+        self.checkpoints_written += 1
+        self.checkpoint_seconds += end - start
+        self._last_checkpoint = (engine.state.step, end, end - start)
+
+    def _checkpoint_due(self, step) -> bool:
+        if not self.checkpoint_every:
+            return False
+        if not self.automatic:
+            return step % self.checkpoint_every == 0
+        last_step, last_clock, last_write = self._last_checkpoint
+        elapsed = clock.perf_counter() - last_clock
+        due = step - last_step >= self.checkpoint_every or elapsed >= CHECKPOINT_SECONDS
+        return due and elapsed >= CHECKPOINT_COST_FACTOR * last_write
 
     def _write_series(self, engine):
         row = [engine.state.step, repr(engine.state.time)] + [repr(f(engine)) for f in self.quantities.values()]
@@ -146,13 +210,36 @@ class RunOutput:
             self._write_series(engine)
         if self.snapshot_every and step % self.snapshot_every == 0:
             write_vtu(self.directory / f"snapshot_{step:08d}.vtu", engine.state)
-        if self.checkpoint_every and step % self.checkpoint_every == 0:
-            save_checkpoint(self.checkpoint_path, engine)
+        if self._checkpoint_due(step):
+            self.checkpoint(engine)
 
     def flush(self, engine):
-        """End of a run (also on an exception or Ctrl-C): log pending events, checkpoint."""
+        """End of a run or an interrupt at a step boundary: log pending events, checkpoint
+        (unless this very step was just checkpointed)."""
         self._write_events()
-        save_checkpoint(self.checkpoint_path, engine)
+        if not (self.checkpoints_written and self._last_checkpoint[0] == engine.state.step):
+            self.checkpoint(engine)
+
+
+def write_json_atomic(path, value):
+    """Write ``value`` as JSON to ``path`` atomically (temporary file, then rename)."""
+    path = Path(path)
+    temporary = path.with_name(path.name + ".tmp")
+    temporary.write_text(json.dumps(value, indent=1))
+    os.replace(temporary, path)
+
+
+def run_status(directory) -> str:
+    """State of the run folder of a driver that writes ``run.json``: ``"absent"`` (none, or
+    unreadable), ``"finished"`` (its ``finished`` flag is set) or ``"partial"`` (resumable)."""
+    run_file = Path(directory) / "run.json"
+    if not run_file.is_file():
+        return "absent"
+    try:
+        saved = json.loads(run_file.read_text())
+    except (json.JSONDecodeError, OSError):
+        return "absent"
+    return "finished" if saved.get("finished") else "partial"
 
 
 def read_series(directory) -> dict:

@@ -151,6 +151,39 @@ PRESETS = {
 }
 
 
+def _is_cube(p: SceneParameters) -> bool:
+    return p.shape == "prism" and abs(p.diameter_m - p.height_m) <= 1e-9 * p.height_m
+
+
+#: The specimen each laboratory test needs: test → (what it is, test on SceneParameters).
+SPECIMEN_FOR_TEST = {
+    "uniaxial": ("a cylinder (shape 'cylinder', axis z)", lambda p: p.shape == "cylinder"),
+    "cube": ("a cube (shape 'prism' with diameter_m = height_m)", _is_cube),
+    "brazilian": ("a disc (shape 'disc', axis y)", lambda p: p.shape == "disc"),
+    "impact": ("a flat cylinder (shape 'cylinder', axis z, height_m < diameter_m)",
+               lambda p: p.shape == "cylinder" and p.height_m < p.diameter_m),
+}
+
+
+def describe_specimen(p: SceneParameters) -> str:
+    """E.g. "a cylinder 50 × 100 mm" (diameter × height), "a prism 50 × 50 × 100 mm", "a disc 50 × 25 mm"."""
+    d, h = 1e3 * p.diameter_m, 1e3 * p.height_m
+    if p.shape == "prism":
+        return f"a prism {d:g} × {d:g} × {h:g} mm"
+    return f"a {p.shape} {d:g} × {h:g} mm"
+
+
+def check_specimen_for(test: str, p: SceneParameters):
+    """Raise ValueError unless ``p`` describes the specimen ``test`` needs, naming the presets that fit."""
+    if test not in SPECIMEN_FOR_TEST:
+        raise ValueError(f"unknown laboratory test {test!r}; known: {', '.join(SPECIMEN_FOR_TEST)}")
+    needed, fits = SPECIMEN_FOR_TEST[test]
+    if not fits(p):
+        fitting = [name for name in PRESETS if fits(preset(name))]
+        raise ValueError(f"the {test} test needs {needed}, but the scene is {describe_specimen(p)}; "
+                         f"presets that fit: {', '.join(fitting)}")
+
+
 def preset(name: str, **overrides) -> SceneParameters:
     """The parameters of a named preset, with ``overrides`` (unknown names rejected)."""
     if name not in PRESETS:
@@ -184,25 +217,39 @@ def parameters_from_mapping(values: dict, base: SceneParameters | None = None, s
     return replace(base or SceneParameters(), **typed)
 
 
-def load_scene_file(path, **overrides) -> SceneParameters:
+def load_scene_file(path, base_preset=None, **overrides) -> SceneParameters:
     """Parameters from a JSON (``.json``) or TOML (``.toml``) scene file: flat keys of
-    ``SceneParameters``, optionally ``preset = "small"`` as the starting point."""
+    ``SceneParameters``, optionally ``preset = "small"`` as the starting point (or
+    ``base_preset``; naming a preset in both places is an error)."""
     path = Path(path)
-    text = path.read_text()
+    try:
+        text = path.read_text()
+    except OSError as error:
+        raise ValueError(f"scene file {path} cannot be read: {error.strerror or error}") from None
     if path.suffix.lower() == ".toml":
         try:
             import tomllib
         except ImportError as error:  # Python 3.10
             raise ValueError("TOML scene files need Python >= 3.11 (tomllib); use JSON") from error
-        values = tomllib.loads(text)
+        try:
+            values = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as error:
+            raise ValueError(f"scene file {path} is not valid TOML: {error}") from None
     elif path.suffix.lower() == ".json":
-        values = json.loads(text)
+        try:
+            values = json.loads(text)
+        except json.JSONDecodeError as error:
+            raise ValueError(f"scene file {path} is not valid JSON: {error}") from None
     else:
         raise ValueError(f"scene file {path} must end in .json or .toml")
     if not isinstance(values, dict):
         raise ValueError(f"scene file {path} must hold a table of parameters")
     values = dict(values)
-    base = preset(values.pop("preset")) if "preset" in values else SceneParameters()
+    if "preset" in values and base_preset is not None:
+        raise ValueError(f"scene file {path} names preset {values['preset']!r} and preset {base_preset!r} was "
+                         "given too; name the preset in one place")
+    name = values.pop("preset", base_preset)
+    base = preset(name) if name is not None else SceneParameters()
     return parameters_from_mapping({**values, **overrides}, base, source=f"scene file {path}")
 
 

@@ -39,7 +39,7 @@ def test_resume_after_a_hard_crash_loses_nothing(tmp_path):
     saved = tmp_path / "checkpoint_at_250.npz"
 
     def crash_at_380(engine):
-        if engine.state.step == 250:
+        if engine.state.step == 251:          # the stop test runs before the output of its step
             shutil.copy(checkpoint, saved)
         return engine.state.step == 380
 

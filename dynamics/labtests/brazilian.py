@@ -12,7 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..output import load_checkpoint, read_series
+from ..output import load_checkpoint
+from ..scene import check_specimen_for
 from .uniaxial import run_platen_test
 
 
@@ -21,29 +22,29 @@ def splitting_strength(force_n, diameter_m, thickness_m):
     return 2.0 * np.asarray(force_n, float) / (np.pi * diameter_m * thickness_m)
 
 
-def splitting_summary(out_dir) -> dict:
-    """Add P_max and 2 P_max/(π D t) to ``summary.json`` in ``out_dir``; returns the summary."""
-    out = Path(out_dir)
-    summary = json.loads((out / "summary.json").read_text())
-    p = summary["inputs"]
-    if p["shape"] != "disc":
-        raise ValueError(f"the Brazilian test needs a disc specimen, got shape {p['shape']!r}")
-    series = read_series(out)
+def splitting_values(series, p) -> dict:
+    """P_max (mean of the two platens), 2 P_max/(π D t) and the platen travel at P_max from a platen series."""
     force = 0.5 * (series["top_force_n"] + series["bottom_force_n"])
     peak = int(np.argmax(force))
-    summary["peak_force_n"] = float(force[peak])
-    summary["splitting_strength_pa"] = float(splitting_strength(force[peak], p["diameter_m"], p["height_m"]))
-    summary["platen_travel_at_peak"] = float(series["axial_strain"][peak])
-    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    return {"peak_force_n": float(force[peak]),
+            "splitting_strength_pa": float(splitting_strength(force[peak], p.diameter_m, p.height_m)),
+            "platen_travel_at_peak": float(series["axial_strain"][peak])}
+
+
+def splitting_summary(out_dir) -> dict:
+    """The summary of a finished Brazilian test in ``out_dir`` (``run_platen_test`` adds the
+    splitting values of a disc); raises if the run was not on a disc."""
+    summary = json.loads((Path(out_dir) / "summary.json").read_text())
+    if summary["inputs"]["shape"] != "disc" or "splitting_strength_pa" not in summary:
+        raise ValueError(f"the Brazilian test needs a disc specimen, got shape {summary['inputs']['shape']!r}")
     return summary
 
 
 def run_brazilian(specimen, out_dir, **options) -> dict:
     """Run the splitting test on a disc ``specimen``; ``options`` go to ``run_platen_test``."""
-    if specimen is not None and specimen.parameters.shape != "disc":
-        raise ValueError(f"the Brazilian test needs a disc specimen, got shape {specimen.parameters.shape!r}")
-    run_platen_test(specimen, out_dir, label="brazilian", **options)
-    return splitting_summary(out_dir)
+    if specimen is not None:
+        check_specimen_for("brazilian", specimen.parameters)
+    return run_platen_test(specimen, out_dir, label="brazilian", **options)
 
 
 def crack_pattern_plot(out_dir, path=None):

@@ -7,13 +7,12 @@ EN 206 tabulates f_ck,cube ≈ 1.2–1.25 f_ck,cyl), a check users can make with
 """
 from __future__ import annotations
 
+from ..scene import check_specimen_for
 from .uniaxial import run_platen_test
 
 
 def run_cube(specimen, out_dir, **options) -> dict:
     """Run the compression test on a cube (prism with edge = height); ``options`` go to ``run_platen_test``."""
-    p = specimen.parameters if specimen is not None else None
-    if p is not None and (p.shape != "prism" or abs(p.diameter_m - p.height_m) > 1e-12):
-        raise ValueError(f"a cube test needs shape 'prism' with diameter_m = height_m, got {p.shape!r} "
-                         f"{p.diameter_m} × {p.height_m} m")
+    if specimen is not None:
+        check_specimen_for("cube", specimen.parameters)
     return run_platen_test(specimen, out_dir, label="cube", **options)

@@ -22,8 +22,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from ..engine import Engine
-from ..output import RunOutput, write_vtu
-from ..scene import build_specimen, make_packing
+from ..output import RunOutput, load_checkpoint, run_status, write_json_atomic, write_vtu
+from ..scene import build_specimen, check_specimen_for, make_packing, parameters_from_mapping
 from ..walls import PlaneWall
 from .uniaxial import physics_components
 
@@ -59,45 +59,67 @@ def fragments(bonds, intact, particles) -> dict:
             "largest_fragment_share": float(sizes.max() / particles.size) if sizes.size else 0.0}
 
 
+def impact_support(state, p, concrete):
+    """The fixed rigid plane under the disc (its lowest concrete particle surface, z)."""
+    bottom = float(np.min(state.positions[concrete, 2] - state.radii[concrete]))
+    centre = state.positions[concrete, :2].mean(axis=0)
+    return PlaneWall((centre[0], centre[1], bottom), (0, 0, 1), youngs_modulus=p.platen_youngs_modulus_pa,
+                     poisson_ratio=p.platen_poisson_ratio, restitution=p.platen_restitution,
+                     sliding_friction=p.platen_sliding_friction, name="support")
+
+
 def impact_scene(specimen, speed_m_s, sphere_radius_m=0.010, gap_m=1e-4, sphere=STEEL, parallel=None):
     """(state, components, bonds component, support wall) of the sphere-on-disc impact."""
     p = specimen.parameters
     state = specimen.state
     top = float(np.max(state.positions[:, 2] + state.radii))
-    bottom = float(np.min(state.positions[:, 2] - state.radii))
     centre = state.positions[:, :2].mean(axis=0)
     if not (np.isfinite(speed_m_s) and speed_m_s > 0):
-        raise ValueError(f"impact speed must be finite and > 0 m/s, got {speed_m_s!r}")
+        raise ValueError(f"impact speed must be finite and > 0 m/s, got {float(speed_m_s)!r}")
+    support = impact_support(state, p, np.arange(state.n_particles))
     state = append_sphere(state, (centre[0], centre[1], top + sphere_radius_m + gap_m), sphere_radius_m,
                           (0.0, 0.0, -speed_m_s), sphere["density_kg_m3"], sphere["youngs_modulus_pa"],
                           sphere["poisson_ratio"])
-    support = PlaneWall((centre[0], centre[1], bottom), (0, 0, 1), youngs_modulus=p.platen_youngs_modulus_pa,
-                        poisson_ratio=p.platen_poisson_ratio, restitution=p.platen_restitution,
-                        sliding_friction=p.platen_sliding_friction, name="support")
     components, bonds, _ = physics_components(state, p, (support,), parallel)
     return state, components, bonds, support
 
 
 def run_impact(specimen, speed_m_s, out_dir, sphere_radius_m=0.010, duration_s=None, gap_m=1e-4,
-               progress=False, parallel=None) -> dict:
-    """One impact; writes series.csv, breakage.csv, VTU at start/end in ``out_dir``; returns the row."""
+               progress=False, parallel=None, resume=False, checkpoint_every="auto") -> dict:
+    """One impact; writes series.csv, breakage.csv, checkpoints, VTU at start/end and, when it is
+    done, ``row.json`` in ``out_dir``; returns the row. ``resume``: continue from the checkpoint
+    in ``out_dir`` (``specimen`` then only supplies the parameters); a finished impact is read back."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     p = specimen.parameters
-    state, components, bonds, support = impact_scene(specimen, speed_m_s, sphere_radius_m, gap_m, parallel=parallel)
-    engine = Engine(state, components, p.time_step_s)
+    if resume and (out / "row.json").exists():
+        return json.loads((out / "row.json").read_text())
     duration = gap_m / speed_m_s + 2e-4 if duration_s is None else float(duration_s)
-    steps = int(np.ceil(duration / p.time_step_s))
-    sphere = state.n_particles - 1
+    if resume and (out / "checkpoint.npz").exists():
+        state, histories, time_step = load_checkpoint(out / "checkpoint.npz")
+        sphere = state.n_particles - 1
+        support = impact_support(state, p, np.arange(sphere))     # its position comes from the checkpoint
+        components, bonds, _ = physics_components(state, p, (support,), parallel)
+        seconds_before = json.loads((out / "run.json").read_text()).get("run_seconds", 0.0)
+    else:
+        state, components, bonds, support = impact_scene(specimen, speed_m_s, sphere_radius_m, gap_m,
+                                                         parallel=parallel)
+        histories, time_step, sphere, seconds_before = None, p.time_step_s, state.n_particles - 1, 0.0
+        write_vtu(out / "snapshot_start.vtu", state)
+    engine = Engine(state, components, time_step, histories=histories)
+    steps = int(np.ceil(duration / time_step))
     quantities = {"sphere_z_m": lambda e: float(e.state.positions[sphere, 2]),
                   "sphere_vz_m_s": lambda e: float(e.state.velocities[sphere, 2]),
                   "broken_bonds": lambda e: int(np.count_nonzero(~e.state.bond_intact)),
                   "support_force_n": lambda e: support.normal_force}
-    write_vtu(out / "snapshot_start.vtu", state)
+    output = RunOutput(out, quantities, series_every=max(1, steps // 400), bonds=bonds,
+                       checkpoint_every=checkpoint_every, expected_steps=steps)
     start = clock.perf_counter()
-    engine.run(steps, output=RunOutput(out, quantities, series_every=max(1, steps // 400), bonds=bonds),
-               progress=progress)
-    seconds = clock.perf_counter() - start
+    try:
+        engine.run(steps - state.step, output=output, progress=progress)
+    finally:
+        seconds = seconds_before + clock.perf_counter() - start
+        write_json_atomic(out / "run.json", {"speed_m_s": float(speed_m_s), "steps": steps, "run_seconds": seconds})
     write_vtu(out / "snapshot_end.vtu", state)
     modes = np.bincount(state.bond_break_mode, minlength=4)
     row = {"speed_m_s": float(speed_m_s), "broken_bonds": int(modes[1:].sum()),
@@ -108,21 +130,48 @@ def run_impact(specimen, speed_m_s, out_dir, sphere_radius_m=0.010, duration_s=N
            "sphere_radius_m": sphere_radius_m, "duration_s": duration, "steps": steps, "run_seconds": seconds}
     np.savez_compressed(out / "final_bonds.npz", positions=state.positions[:sphere], bonds=state.bonds,
                         bond_break_mode=state.bond_break_mode)
+    write_json_atomic(out / "row.json", row)
     return row
 
 
-def impact_series(p, speeds, out_dir, sphere_radius_m=0.010, duration_s=None, progress=False, parallel=None) -> list:
-    """The same disc (seed ``p.seed``) hit at each speed; ``impact.json`` rewritten after every speed."""
+def impact_series(p, speeds, out_dir, sphere_radius_m=0.010, duration_s=None, progress=False, parallel=None,
+                  resume=False, checkpoint_every="auto") -> list:
+    """The same disc (seed ``p.seed``) hit at each speed; ``impact.json`` rewritten after every speed.
+
+    ``run.json`` in ``out_dir`` holds the inputs; with ``resume`` they are read from it (``p``,
+    ``speeds``, ``sphere_radius_m`` and ``duration_s`` may then be None), finished speeds are
+    read back and an interrupted one continues from its checkpoint, giving the uninterrupted
+    series' results.
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    run_file = out / "run.json"
+    if resume:
+        if run_status(out) == "absent":
+            raise FileNotFoundError(f"nothing to resume in {out}: run.json is missing")
+        saved = json.loads(run_file.read_text())
+        p = parameters_from_mapping(saved["parameters"])
+        speeds, sphere_radius_m, duration_s = saved["speeds"], saved["sphere_radius_m"], saved["duration_s"]
+    else:
+        check_specimen_for("impact", p)
+        speeds = [float(speed) for speed in speeds]
+        bad = [speed for speed in speeds if not (np.isfinite(speed) and speed > 0)]
+        if bad:
+            raise ValueError(f"impact speed must be finite and > 0 m/s, got {bad[0]!r}")
+        saved = {"label": "impact", "parameters": p.as_dict(), "speeds": speeds, "sphere_radius_m": sphere_radius_m,
+                 "duration_s": duration_s, "finished": False}
+        write_json_atomic(run_file, saved)
     packing = make_packing(p, out / "packing.npz")
     rows = []
     for speed in speeds:
         specimen = build_specimen(p, packing)
         rows.append(run_impact(specimen, float(speed), out / f"speed_{float(speed):g}", sphere_radius_m, duration_s,
-                               progress=progress, parallel=parallel))
-        (out / "impact.json").write_text(json.dumps({"specimen": specimen.fabric, "inputs": p.as_dict(),
-                                                     "seed": p.seed, "runs": rows}, indent=1))
+                               progress=progress, parallel=parallel, resume=resume,
+                               checkpoint_every=checkpoint_every))
+        write_json_atomic(out / "impact.json", {"specimen": specimen.fabric, "inputs": p.as_dict(), "seed": p.seed,
+                                                "runs": rows})
+    saved["finished"] = True
+    write_json_atomic(run_file, saved)
     return rows
 
 

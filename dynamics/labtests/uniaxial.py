@@ -32,8 +32,9 @@ from ..damping import CundallDamping
 from ..engine import Engine
 from ..integrate import Gravity, kinetic_energy
 from ..measurements import axial_strain, bulk_properties, choose_radial_pairs, damage_per_particle, mean_pair_distance
-from ..output import RunOutput, load_checkpoint, read_series, write_vtu
-from ..scene import SceneParameters, parameters_from_mapping
+from ..output import (RunOutput, histories_of, load_checkpoint, read_series, run_status, write_json_atomic,
+                      write_vtu)
+from ..scene import SceneParameters, check_specimen_for, parameters_from_mapping
 from ..walls import PlaneWall
 
 #: Column names of the series written by a platen test (besides step, time).
@@ -137,15 +138,34 @@ class DescendingBranchStop:
     contact state there for the pictures), updates the progress bar and checks the end criteria.
     """
 
-    def __init__(self, rig: PlatenRig, every, progress=None, peak=None, snapshot_strains=(), on_snapshot=None):
+    def __init__(self, rig: PlatenRig, every, progress=None, snapshot_strains=(), on_snapshot=None):
         self.rig, self.every, self.progress = rig, max(1, int(every)), progress
         p = rig.parameters
         self.fraction, self.factor, self.max_strain = p.stop_stress_fraction, p.stop_strain_factor, p.max_strain
-        self.peak_stress, self.peak_strain, self.peak_state = (peak or (0.0, 0.0, None))
+        self.peak_stress, self.peak_strain, self.peak_state = 0.0, 0.0, None
         self.pending_snapshots = sorted(float(s) for s in snapshot_strains)
         self.on_snapshot = on_snapshot
         self.reason = None
         self.last = (0.0, 0.0)
+
+    def get_history(self) -> dict:
+        """What a checkpoint keeps: the peak (and its record), pending snapshots, the end reason."""
+        history = {"peak_stress_pa": np.array(self.peak_stress), "peak_strain": np.array(self.peak_strain),
+                   "last": np.array(self.last, float), "pending_snapshots": np.array(self.pending_snapshots, float),
+                   "reason": np.array(self.reason or "")}
+        for key, value in (self.peak_state or {}).items():
+            history[f"peak_state/{key}"] = value
+        return history
+
+    def set_history(self, history: dict):
+        """Inverse of ``get_history`` (from a checkpoint)."""
+        self.peak_stress, self.peak_strain = float(history["peak_stress_pa"]), float(history["peak_strain"])
+        self.last = tuple(float(v) for v in history["last"])
+        self.pending_snapshots = [float(v) for v in history["pending_snapshots"]]
+        self.reason = str(history["reason"]) or None
+        record = {key[len("peak_state/"):]: np.array(value) for key, value in history.items()
+                  if key.startswith("peak_state/")}
+        self.peak_state = record or None
 
     def __call__(self, engine) -> bool:
         if engine.state.step % self.every:
@@ -187,19 +207,32 @@ def sample_interval(p: SceneParameters, strain_per_sample) -> int:
     return max(1, int(round(strain_per_sample / (p.strain_rate_per_s * p.time_step_s))))
 
 
-def run_platen_test(specimen, out_dir, *, strain_per_sample=1e-5, checkpoint_every=20000, snapshot_strains=(),
+def step_budget(p: SceneParameters, time_step_s) -> int:
+    """Steps a platen test may take in all: 1.2 × max_strain of platen travel at ε̇."""
+    return int(np.ceil(1.2 * p.max_strain / (p.strain_rate_per_s * time_step_s)))
+
+
+def run_platen_test(specimen, out_dir, *, strain_per_sample=1e-5, checkpoint_every="auto", snapshot_strains=(),
                     progress=True, resume=False, max_steps=None, label="uniaxial", parallel=None):
     """Run a platen test on ``specimen`` (``dynamics.scene.Specimen``, None when resuming) in ``out_dir``.
 
     Returns the summary dict (also written to ``summary.json``). ``snapshot_strains`` (axial
-    strains) add VTU snapshots besides the start, the peak and the end. KeyboardInterrupt
-    leaves a checkpoint; call again with ``resume=True`` to continue.
+    strains) add VTU snapshots besides the start, the peak and the end. ``max_steps``: at most
+    this many steps in this call (the test may then be resumed). ``checkpoint_every``: see
+    ``dynamics.output.RunOutput``.
+
+    Resuming (``resume=True``) continues from ``checkpoint.npz`` and gives the results of the
+    uninterrupted run bit for bit; a finished run is returned as it is, nothing rewritten.
+    SIGINT/SIGTERM end the run at a step boundary with a checkpoint (``RunInterrupted``).
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     run_file = out / "run.json"
     if resume:
-        if not (out / "checkpoint.npz").exists() or not run_file.exists():
+        status = run_status(out)
+        if status == "finished":
+            return json.loads((out / "summary.json").read_text())
+        if status == "absent" or not (out / "checkpoint.npz").exists():
             raise FileNotFoundError(f"nothing to resume in {out}: checkpoint.npz or run.json is missing")
         saved = json.loads(run_file.read_text())
         p = parameters_from_mapping(saved["parameters"])
@@ -208,6 +241,7 @@ def run_platen_test(specimen, out_dir, *, strain_per_sample=1e-5, checkpoint_eve
         seconds_before = saved.get("run_seconds", 0.0)
     else:
         p, state = specimen.parameters, specimen.state
+        check_specimen_for(label, p)
         histories, time_step, fabric = None, p.time_step_s, specimen.fabric
         seconds_before = 0.0
     bottom, top, height = make_platens(state, p, layout["height_m"] if resume else None)
@@ -216,17 +250,17 @@ def run_platen_test(specimen, out_dir, *, strain_per_sample=1e-5, checkpoint_eve
     if resume:
         rig = PlatenRig(state, p, bottom, top, contacts, layout["height_m"], layout["radial_pairs"],
                         layout["radial_distance_m"])
+        every = saved["sample_every"]
     else:
         pairs = choose_radial_pairs(state.positions, state.radii, state.positions[:, :2].mean(axis=0))
         rig = PlatenRig(state, p, bottom, top, contacts, height, pairs, mean_pair_distance(state.positions, pairs))
-        run_file.write_text(json.dumps({"label": label, "parameters": p.as_dict(), "fabric": fabric,
-                                        "layout": rig.layout(), "initial_bonds": int(state.n_bonds),
-                                        "sample_every": sample_interval(p, strain_per_sample)}, indent=1))
+        every = sample_interval(p, strain_per_sample)
+        saved = {"label": label, "parameters": p.as_dict(), "fabric": fabric, "layout": rig.layout(),
+                 "initial_bonds": int(state.n_bonds), "sample_every": every, "finished": False}
+        write_json_atomic(run_file, saved)
         write_vtu(out / "snapshot_start.vtu", state)
         np.savez_compressed(out / "initial_fabric.npz", positions=state.positions, bonds=state.bonds)
-    every = (saved.get("sample_every") if resume else None) or sample_interval(p, strain_per_sample)
-    output = RunOutput(out, rig.quantities(), series_every=every, checkpoint_every=checkpoint_every, bonds=bonds)
-    peak = _resume_peak(out) if resume else None
+    budget = step_budget(p, time_step)
 
     def snapshot(current, level):
         write_vtu(out / f"snapshot_strain_{level:.5f}.vtu", current)
@@ -238,9 +272,14 @@ def run_platen_test(specimen, out_dir, *, strain_per_sample=1e-5, checkpoint_eve
         from tqdm import tqdm
         bar = tqdm(total=p.max_strain, desc=f"{label} ε", unit="", mininterval=1.0,
                    bar_format="{desc} {n:.5f} {postfix} [{elapsed}]")
-    stop = DescendingBranchStop(rig, every, bar, peak, [s for s in snapshot_strains
-                                                        if s > (rig.strain() if resume else 0.0)], snapshot)
-    steps = max_steps if max_steps is not None else int(np.ceil(1.2 * p.max_strain / (p.strain_rate_per_s * time_step)))
+    stop = DescendingBranchStop(rig, every, bar, snapshot_strains, snapshot)
+    if resume:
+        stop.set_history(histories_of(histories, "stop"))
+    output = RunOutput(out, rig.quantities(), series_every=every, checkpoint_every=checkpoint_every, bonds=bonds,
+                       extras={"stop": stop}, expected_steps=budget)
+    steps = 0 if stop.reason else budget - state.step
+    if max_steps is not None:
+        steps = min(steps, int(max_steps))
     start = clock.perf_counter()
     try:
         engine.run(steps, output=output, stop=stop)
@@ -248,33 +287,27 @@ def run_platen_test(specimen, out_dir, *, strain_per_sample=1e-5, checkpoint_eve
         seconds = seconds_before + clock.perf_counter() - start
         if bar is not None:
             bar.close()
-        if stop.peak_state is not None:
-            np.savez_compressed(out / "peak_state.npz", **stop.peak_state, peak_stress_pa=stop.peak_stress,
-                                peak_strain=stop.peak_strain)
-        saved = json.loads(run_file.read_text())
         saved["run_seconds"] = seconds
-        run_file.write_text(json.dumps(saved, indent=1))
+        saved["checkpoints"] = saved.get("checkpoints", 0) + output.checkpoints_written
+        saved["checkpoint_seconds"] = saved.get("checkpoint_seconds", 0.0) + output.checkpoint_seconds
+        write_json_atomic(run_file, saved)
     write_vtu(out / "snapshot_end.vtu", state)
     if stop.peak_state is not None:
+        np.savez_compressed(out / "peak_state.npz", **stop.peak_state, peak_stress_pa=stop.peak_stress,
+                            peak_strain=stop.peak_strain)
         at_peak = copy.copy(state)
         at_peak.positions, at_peak.bond_intact = stop.peak_state["positions"], stop.peak_state["bond_intact"]
         at_peak.bond_break_mode = stop.peak_state["bond_break_mode"]
         write_vtu(out / "snapshot_peak.vtu", at_peak)
     summary = summarise(out, p, fabric, state, engine, seconds, stop.reason or "step limit reached", label)
-    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    if p.shape == "disc":
+        from .brazilian import splitting_values
+        summary.update(splitting_values(read_series(out), p))
+    write_json_atomic(out / "summary.json", summary)
+    if stop.reason or state.step >= budget:
+        saved["finished"] = True
+        write_json_atomic(run_file, saved)
     return summary
-
-
-def _resume_peak(out):
-    """(peak stress, peak strain, peak record) saved by an interrupted run, or from the series."""
-    path = out / "peak_state.npz"
-    if path.exists():
-        with np.load(path) as data:
-            record = {k: data[k].copy() for k in ("positions", "bond_intact", "bond_break_mode", "contact_pairs", "time")}
-            return float(data["peak_stress_pa"]), float(data["peak_strain"]), record
-    series = read_series(out)
-    i = int(np.argmax(series["stress_pa"]))
-    return float(series["stress_pa"][i]), float(series["axial_strain"][i]), None
 
 
 def eurocode_comparison(f_c_pa) -> dict:

@@ -7,14 +7,14 @@
 """
 from .element import (BondStresses, bond_frames, bond_local_stiffness, bond_stresses,
                       circular_bond_stiffness, rotate_to_global)
-from .model import ConditioningWarning, Frame, MechanismError
+from .model import AccuracyError, AccuracyWarning, ConditioningWarning, Frame, MechanismError
 from .results import BondDiagrams, StaticResult
 from .section import circular_section, hutchinson_shear_factor, shear_modulus
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "Frame", "MechanismError", "ConditioningWarning", "StaticResult", "BondDiagrams", "BondStresses",
+    "Frame", "MechanismError", "ConditioningWarning", "AccuracyWarning", "AccuracyError", "StaticResult", "BondDiagrams", "BondStresses",
     "bond_local_stiffness", "circular_bond_stiffness", "bond_frames", "rotate_to_global", "bond_stresses",
     "circular_section", "hutchinson_shear_factor", "shear_modulus",
 ]

@@ -134,3 +134,31 @@ def bond_stresses(local_end_forces, radius, area=None, second_moment=None):
     compressive = -(axial - np.maximum(bending_a, bending_b))
     shear = np.abs(f[:, 3]) * r / (2.0 * second_moment) + 4.0 * np.hypot(f[:, 1], f[:, 2]) / (3.0 * area)
     return BondStresses(tensile, compressive, shear)
+
+
+def oriented_bond_frames(start, end, reference=None, roll=None):
+    """Local axes γ (m, 3, 3) with the user's orientation where given.
+
+    x̂ = (P_B − P_A)/L. Where ``reference`` (m, 3) is finite, ẑ = x̂ × v/‖x̂ × v‖ and ŷ = ẑ × x̂
+    (the local x–y plane contains v, ŷ on its side); elsewhere the rule of ``bond_frames``.
+    A ``roll`` angle β (m,) [rad] then turns ŷ, ẑ about x̂: ŷ' = cos β ŷ + sin β ẑ,
+    ẑ' = −sin β ŷ + cos β ẑ.
+    """
+    gamma = bond_frames(start, end)
+    if reference is not None:
+        reference = np.atleast_2d(np.asarray(reference, float))
+        given = np.isfinite(reference).all(axis=1)
+        if given.any():
+            x_hat = gamma[given, 0]
+            z_hat = np.cross(x_hat, reference[given])
+            z_hat /= np.linalg.norm(z_hat, axis=1, keepdims=True)
+            gamma[given, 1] = np.cross(z_hat, x_hat)
+            gamma[given, 2] = z_hat
+    if roll is not None:
+        beta = np.broadcast_to(np.asarray(roll, float), gamma.shape[:1])
+        if beta.any():
+            c, s = np.cos(beta)[:, None], np.sin(beta)[:, None]
+            y_hat, z_hat = gamma[:, 1].copy(), gamma[:, 2].copy()
+            gamma[:, 1] = c * y_hat + s * z_hat
+            gamma[:, 2] = -s * y_hat + c * z_hat
+    return gamma

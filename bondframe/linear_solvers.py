@@ -215,10 +215,36 @@ class IterativeSolver:
         self.extreme_ritz_values = _lanczos_extremes(alphas, betas)
         return x
 
-    def condition_estimate(self):
-        """κ(M⁻¹S) from the Lanczos tridiagonal of the last PCG run (a lower bound of κ(S))."""
+    def preconditioned_condition_estimate(self):
+        """κ(M⁻¹S) from the Lanczos tridiagonal of the last PCG run: how hard PCG found it, not κ(S)."""
         low, high = self.extreme_ritz_values
         return float(high / low) if low > 0 else float("nan")
+
+    def condition_estimate(self, steps=3, seed=0):
+        """κ₂(S) ≈ λ_max/λ_min of the scaled system itself (not of M⁻¹S).
+
+        λ_max from the Lanczos run of the setup (a lower bound), λ_min as the Rayleigh quotient
+        vᵀSv/vᵀv after ``steps`` inverse-iteration steps v ← S⁻¹v by PCG (an upper bound):
+        the ratio is a lower bound of κ₂(S), usually within a few per cent of it.
+        """
+        free = self.free
+        if free.size == 0:
+            return 1.0
+        saved = self.iterations, self.extreme_ritz_values
+        v = np.zeros(self.size)
+        v[free] = np.random.default_rng(seed).uniform(0.5, 1.5, free.size)
+        try:
+            with threadpool_limits(limits=BLAS_THREADS):
+                for _ in range(steps):
+                    v /= np.linalg.norm(v)
+                    v = self._cg(v)
+        except (RuntimeError, SingularStiffnessError):
+            return float("inf")
+        finally:
+            self.iterations, self.extreme_ritz_values = saved
+        low = float(v @ (self.matrix @ v) / (v @ v))
+        high = float(getattr(self.matrix, "rho", largest_eigenvalue_estimate(self.matrix)))
+        return high / low if low > 0 else float("inf")
 
 
 def largest_eigenvalue_estimate(matrix, steps=20, seed=0):

@@ -6,8 +6,10 @@ stiffness matrix (``assembly``), solves it (``linear_solvers``) and returns a
 """
 from __future__ import annotations
 
+import hashlib
 import time
 import warnings
+from collections.abc import Mapping
 
 import numpy as np
 import scipy.sparse as sp
@@ -18,8 +20,9 @@ from .assembly import assemble_node_blocks
 from .dofs import DOF_NAMES, GRID_DOFS, MODE_NAMES, PLANAR_DOFS, PLANE_NAMES, describe, parse_dofs, rigid_body_modes
 from .linear_solvers import (DIRECT_SOLVER_LIMIT, DirectSolver, IterativeSolver, SingularStiffnessError, jacobi_scaling,
                              scale_symmetrically)
-from .section import circular_section, resolve_shear_factor
-from .validation import one_value_per_item
+from .member_loads import LocalLoads, empty_local_loads, equivalent_nodal_loads, sum_local_loads
+from .section import circular_section, resolve_shear_factor, shear_parameter
+from .validation import checked_ids, one_value_per_item, per_item_vectors, plain
 from .section import shear_modulus as isotropic_shear_modulus
 
 DEFAULT_CASE = "default"
@@ -33,16 +36,33 @@ class ConditioningWarning(UserWarning):
     """The condition number threatens the digits asked for."""
 
 
-def _checked_ids(ids, count, item):
-    """An id, an id array or a boolean mask → int64 ids; a missing item is named."""
-    ids = np.atleast_1d(np.asarray(ids))
-    if ids.dtype == bool:
-        ids = np.flatnonzero(ids)
-    ids = ids.astype(np.int64).ravel()
-    bad = ids[(ids < 0) | (ids >= count)]
-    if bad.size:
-        raise ValueError(f"{item} {bad[0]} does not exist (there are {count} {item}s)")
-    return ids
+class AccuracyWarning(UserWarning):
+    """The solve's relative residual exceeds the tolerance (default rtol)."""
+
+
+class AccuracyError(RuntimeError):
+    """The solve's relative residual exceeds the tolerance the user asked for."""
+
+
+def _node_array(nodes):
+    """(n, 3) float coordinates; a ragged or non-numeric list names its first bad node."""
+    try:
+        return np.array(nodes, dtype=float)
+    except (TypeError, ValueError):
+        pass
+    try:
+        rows = list(nodes)
+    except TypeError:
+        raise ValueError(f"nodes must be an (n, 3) array of coordinates [m], got {nodes!r}") from None
+    for i, row in enumerate(rows):
+        try:
+            coordinates = np.array(row, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"node {i} has coordinates {row!r}: they must be 3 numbers (x, y, z) [m]") from None
+        if coordinates.shape != (3,):
+            raise ValueError(f"node {i} has {coordinates.size} coordinate(s) {plain(coordinates)}: every node "
+                             "needs 3 (x, y, z) [m]")
+    raise ValueError("nodes must be an (n, 3) array of coordinates [m]")
 
 
 def _per_bond(name, value, m, positive=True):
@@ -68,7 +88,7 @@ class Frame:
     def __init__(self, nodes, bonds, radius, youngs_modulus, poisson_ratio, shear_factor=10.0 / 9.0, *,
                  area=None, second_moment_y=None, second_moment_z=None, torsion_constant=None,
                  shear_modulus=None):
-        nodes = np.array(nodes, dtype=float)
+        nodes = _node_array(nodes)
         if nodes.ndim != 2 or nodes.shape[1] != 3:
             raise ValueError(f"nodes must have shape (n, 3), got {nodes.shape}")
         bad = np.flatnonzero(~np.isfinite(nodes).all(axis=1))
@@ -121,10 +141,16 @@ class Frame:
                               if shear_modulus is None else _per_bond("shear_modulus", shear_modulus, m))
 
         self.fixed = np.zeros((n, 6), bool)
-        self.prescribed = np.zeros((n, 6))
         self.springs = np.zeros((n, 6))
         self.releases = np.zeros((m, 12), bool)
-        self.loads = {}
+        self.loads = {}          #: case → (n, 6) nodal forces [N] and moments [N·m], global axes
+        self.settlements = {}    #: case → (n, 6) prescribed displacements [m] / rotations [rad]
+        self.member_loads = {}   #: case → loads along bonds (see ``distributed_load``)
+        #: per-bond reference vector of the local x–y plane (NaN: the default rule) and roll angle [rad]
+        self.reference_vectors = np.full((m, 3), np.nan)
+        self.roll_angles = np.zeros(m)
+        self._settled = {}       # case → (n, 6) bool: DOFs given a value in that case
+        self._factorisation = None
 
     # ------------------------------------------------------------------ scene
     @property
@@ -135,45 +161,92 @@ class Frame:
     def n_bonds(self):
         return self.bonds.shape[0]
 
+    @property
+    def load_cases(self):
+        """Names of the load cases defined so far (nodal loads, member loads or settlements), in order."""
+        return list(dict.fromkeys([*self.loads, *self.member_loads, *self.settlements]))
+
+    @property
+    def prescribed(self):
+        """Prescribed values (n, 6) of the default case (zero on supports without a value)."""
+        return self.settlements.get(DEFAULT_CASE, np.zeros((self.n_nodes, 6)))
+
     def _node_ids(self, node_ids):
-        return _checked_ids(node_ids, self.n_nodes, "node")
+        return checked_ids(node_ids, self.n_nodes, "node")
 
     def _bond_ids(self, bond_ids):
-        return _checked_ids(bond_ids, self.n_bonds, "bond")
+        return checked_ids(bond_ids, self.n_bonds, "bond")
+
+    def _values(self, name, value, ids, cols, item="node"):
+        """A scalar, one value per DOF, or (len(ids), len(cols)) → that array; a bad shape is named."""
+        try:
+            return np.array(np.broadcast_to(np.asarray(value, float), (ids.size, len(cols))))
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} must be a scalar, one value per DOF ({len(cols)},) or one row per {item} "
+                             f"({ids.size}, {len(cols)}), got {plain(value)}") from None
 
     def bond_stresses(self, bond_forces):
         """SPEC 1 outer-fibre stresses of local end forces (m, 12) of this frame's bonds."""
         return el.bond_stresses(bond_forces, self.radius, self.area,
                                 np.sqrt(self.second_moment_y * self.second_moment_z))
 
-    def fix(self, node_ids, dofs="all"):
-        """Fix the given DOFs (subset of ``"ux uy uz rx ry rz"`` or ``"all"``) at zero."""
-        return self.prescribe(node_ids, dofs, 0.0)
+    def _refuse_springs(self, ids, cols, what):
+        clash = self.springs[np.ix_(ids, cols)] > 0
+        if clash.any():
+            i, j = np.argwhere(clash)[0]
+            raise ValueError(f"{what} {DOF_NAMES[cols[j]]} of node {ids[i]}: it has a spring support "
+                             f"({plain(self.springs[ids[i], cols[j]])}); a DOF is either supported or sprung")
 
-    def prescribe(self, node_ids, dofs, values):
-        """Prescribe displacements [m] / rotations [rad] on DOFs; ``values`` broadcast to (nodes, dofs)."""
+    def fix(self, node_ids, dofs="all"):
+        """Supports: the given DOFs (subset of ``"ux uy uz rx ry rz"`` or ``"all"``) are zero in every
+        load case except where ``prescribe`` gives a case its own value."""
         ids, cols = self._node_ids(node_ids), list(parse_dofs(dofs))
-        values = np.broadcast_to(np.asarray(values, float), (ids.size, len(cols)))
-        if not np.isfinite(values).all():
-            raise ValueError("prescribed values must be finite")
-        previous = self.prescribed[np.ix_(ids, cols)]
-        clash = self.fixed[np.ix_(ids, cols)] & ~np.isclose(previous, values, rtol=1e-14, atol=0.0)
+        self._refuse_springs(ids, cols, "cannot fix")
+        self.fixed[np.ix_(ids, cols)] = True
+        return self
+
+    def prescribe(self, node_ids, dofs, values, case=DEFAULT_CASE):
+        """Prescribed displacements [m] / rotations [rad] (settlements) in one load case.
+
+        The DOFs become supports in every case: ``values`` (broadcast to (nodes, dofs)) in
+        ``case``, zero in the others; a combination applies them with the case's factor.
+        """
+        ids, cols = self._node_ids(node_ids), list(parse_dofs(dofs))
+        values = self._values("prescribed values", values, ids, cols)
+        bad = np.argwhere(~np.isfinite(values))
+        if bad.size:
+            i, j = bad[0]
+            raise ValueError(f"prescribed {DOF_NAMES[cols[j]]} of node {ids[i]} is {plain(values[i, j])}: "
+                             "it must be finite")
+        self._refuse_springs(ids, cols, "cannot prescribe")
+        settled = self._settled.setdefault(case, np.zeros((self.n_nodes, 6), bool))
+        array = self.settlements.setdefault(case, np.zeros((self.n_nodes, 6)))
+        previous = array[np.ix_(ids, cols)]
+        clash = settled[np.ix_(ids, cols)] & ~np.isclose(previous, values, rtol=1e-14, atol=0.0)
         if clash.any():
             i, j = np.argwhere(clash)[0]
             raise ValueError(
                 f"contradictory supports: {DOF_NAMES[cols[j]]} of node {ids[i]} is already prescribed "
-                f"to {previous[i, j]!r}, now {values[i, j]!r}"
-            )
+                f"to {plain(previous[i, j])} in load case {case!r}, now {plain(values[i, j])}")
         self.fixed[np.ix_(ids, cols)] = True
-        self.prescribed[np.ix_(ids, cols)] = values
+        settled[np.ix_(ids, cols)] = True
+        array[np.ix_(ids, cols)] = values
         return self
 
     def spring(self, node_ids, dofs, stiffness):
         """Elastic supports: grounded springs [N/m or N·m/rad] on the given DOFs (they add up)."""
         ids, cols = self._node_ids(node_ids), list(parse_dofs(dofs))
-        k = np.broadcast_to(np.asarray(stiffness, float), (ids.size, len(cols)))
-        if not (np.isfinite(k).all() and (k >= 0).all()):
-            raise ValueError("spring stiffness must be finite and >= 0")
+        k = self._values("spring stiffness", stiffness, ids, cols)
+        bad = np.argwhere(~(np.isfinite(k) & (k >= 0)))
+        if bad.size:
+            i, j = bad[0]
+            raise ValueError(f"spring stiffness on {DOF_NAMES[cols[j]]} of node {ids[i]} is {plain(k[i, j])}: "
+                             "it must be finite and >= 0")
+        clash = self.fixed[np.ix_(ids, cols)] & (k > 0)
+        if clash.any():
+            i, j = np.argwhere(clash)[0]
+            raise ValueError(f"cannot put a spring on {DOF_NAMES[cols[j]]} of node {ids[i]}: that DOF is "
+                             "fixed (a DOF is either supported or sprung)")
         np.add.at(self.springs, (ids[:, None], np.array(cols)[None, :]), k)
         return self
 
@@ -194,33 +267,161 @@ class Frame:
     def load(self, node_ids, force=(0.0, 0.0, 0.0), moment=(0.0, 0.0, 0.0), case=DEFAULT_CASE):
         """Add nodal forces [N] and moments [N·m] (global axes) in a load case; loads accumulate."""
         ids = self._node_ids(node_ids)
-        values = np.concatenate(
-            [np.broadcast_to(np.asarray(force, float), (ids.size, 3)),
-             np.broadcast_to(np.asarray(moment, float), (ids.size, 3))], axis=1)
-        if not np.isfinite(values).all():
-            raise ValueError("loads must be finite")
+        values = np.concatenate([per_item_vectors("force", force, ids, 3, "node", "(Fx, Fy, Fz) [N]"),
+                                 per_item_vectors("moment", moment, ids, 3, "node", "(Mx, My, Mz) [N·m]")], axis=1)
         array = self.loads.setdefault(case, np.zeros((self.n_nodes, 6)))
         np.add.at(array, ids, values)
         return self
 
+    # ------------------------------------------------------------ member loads
+    def _member_load_set(self, case):
+        m = self.n_bonds
+        return self.member_loads.setdefault(case, {
+            "distributed": np.zeros((2, m, 2, 3)),   # [local, global] × bond × (α, β) × xyz [N/m]
+            "point_bonds": [], "point_s": [], "point_force": [], "point_moment": [], "point_global": []})
+
+    @staticmethod
+    def _axes_flag(axes):
+        if axes not in ("global", "local"):
+            raise ValueError(f"axes must be 'global' or 'local', got {axes!r}")
+        return axes == "global"
+
+    def distributed_load(self, bond_ids, force_per_length, end_force_per_length=None, axes="global",
+                         case=DEFAULT_CASE):
+        """Distributed force along bonds [N/m]: q(x) = q_α + (q_β − q_α) x/L over the whole length.
+
+        ``force_per_length`` = (qx, qy, qz) at end α (and everywhere unless ``end_force_per_length``
+        gives q_β); one vector or one per bond; ``axes`` ``"global"`` or ``"local"`` (the bond's
+        x̂, ŷ, ẑ). Loads accumulate.
+        """
+        ids = self._bond_ids(bond_ids)
+        start = per_item_vectors("force_per_length", force_per_length, ids, 3, "bond", "(qx, qy, qz) [N/m]")
+        end = start if end_force_per_length is None else per_item_vectors(
+            "end_force_per_length", end_force_per_length, ids, 3, "bond", "(qx, qy, qz) [N/m]")
+        which = 0 if not self._axes_flag(axes) else 1
+        target = self._member_load_set(case)["distributed"][which]
+        np.add.at(target, ids, np.stack([start, end], axis=1))
+        return self
+
+    def point_load_on_bond(self, bond_ids, position, force=(0.0, 0.0, 0.0), moment=(0.0, 0.0, 0.0),
+                           axes="global", case=DEFAULT_CASE):
+        """A force [N] and moment [N·m] at ``position`` = a/L ∈ [0, 1] from end α of each bond."""
+        ids = self._bond_ids(bond_ids)
+        s = np.broadcast_to(np.asarray(position, float), ids.shape) if np.ndim(position) == 0 else \
+            np.asarray(position, float)
+        if s.shape != ids.shape:
+            raise ValueError(f"position must be a scalar or one per bond ({ids.size},), got shape {s.shape}")
+        bad = np.flatnonzero(~((s >= 0) & (s <= 1)))
+        if bad.size:
+            raise ValueError(f"position on bond {ids[bad[0]]} is {plain(s[bad[0]])}: it must be a fraction "
+                             "of the length in [0, 1]")
+        record = self._member_load_set(case)
+        record["point_bonds"].append(ids)
+        record["point_s"].append(np.array(s))
+        record["point_force"].append(per_item_vectors("force", force, ids, 3, "bond", "(Fx, Fy, Fz) [N]"))
+        record["point_moment"].append(per_item_vectors("moment", moment, ids, 3, "bond", "(Mx, My, Mz) [N·m]"))
+        record["point_global"].append(np.full(ids.size, self._axes_flag(axes)))
+        return self
+
+    def self_weight(self, density, gravity, bond_ids=None, case=DEFAULT_CASE):
+        """Weight of the bonds as a uniform global load q = ρ A g [N/m] (ρ [kg/m³], g [m/s²] a vector)."""
+        ids = np.arange(self.n_bonds) if bond_ids is None else self._bond_ids(bond_ids)
+        rho = one_value_per_item("density", density, self.n_bonds, "bond")[ids] if np.ndim(density) else \
+            one_value_per_item("density", density, ids.size, "bond")
+        g = per_item_vectors("gravity", gravity, np.arange(1), 3, "frame", "(gx, gy, gz) [m/s²]")[0]
+        return self.distributed_load(ids, (rho * self.area[ids])[:, None] * g, axes="global", case=case)
+
+    def local_member_loads(self, case, gamma=None):
+        """The member loads of ``case`` in local axes (global ones turned by γ), or None if it has none."""
+        record = self.member_loads.get(case)
+        if record is None:
+            return None
+        gamma = self.frames() if gamma is None else gamma
+        local, glob = record["distributed"]
+        distributed = local + np.einsum("mij,maj->mai", gamma, glob)
+        if record["point_bonds"]:
+            b = np.concatenate(record["point_bonds"])
+            on_global = np.concatenate(record["point_global"])
+            force, moment = (np.concatenate(record[name]) for name in ("point_force", "point_moment"))
+            turn = lambda v: np.where(on_global[:, None], np.einsum("pij,pj->pi", gamma[b], v), v)  # noqa: E731
+            points = (b, np.concatenate(record["point_s"]), turn(force), turn(moment))
+        else:
+            points = empty_local_loads(0)[1:]
+        return LocalLoads(distributed, *points)
+
+    def orient(self, bond_ids, reference=None, roll=None):
+        """Set the local axes of bonds: a ``reference`` vector (global, one or one per bond) that the
+        local x–y plane contains, ŷ on its side, and/or a ``roll`` angle [rad] turning ŷ, ẑ about x̂
+        (right-handed) from that orientation. Without a reference the default rule applies."""
+        ids = self._bond_ids(bond_ids)
+        if reference is not None:
+            vectors = per_item_vectors("reference", reference, ids, 3, "bond", "(x, y, z)")
+            axis = self.nodes[self.bonds[ids, 1]] - self.nodes[self.bonds[ids, 0]]
+            axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+            size = np.linalg.norm(vectors, axis=1)
+            across = np.linalg.norm(np.cross(axis, vectors), axis=1)
+            bad = np.flatnonzero(~(across > 1e-9 * size))
+            if bad.size:
+                raise ValueError(f"reference vector {plain(vectors[bad[0]])} of bond {ids[bad[0]]} is zero or "
+                                 f"parallel to the bond axis {plain(axis[bad[0]])}: it cannot fix the local y axis")
+            self.reference_vectors[ids] = vectors
+        if roll is not None:
+            self.roll_angles[ids] = one_value_per_item("roll", roll, ids.size, "bond", positive=False) \
+                if np.ndim(roll) else float(roll)
+        return self
+
     # --------------------------------------------------------------- matrices
+    def shear_parameters(self):
+        """Φ_y (x–z bending, I_y) and Φ_z (x–y bending, I_z), each (m,)."""
+        args = (self.shear_factor, self.shear_modulus, self.area, self.lengths)
+        return (shear_parameter(self.youngs_modulus, self.second_moment_y, *args),
+                shear_parameter(self.youngs_modulus, self.second_moment_z, *args))
+
+    def element_stiffness(self):
+        """Local element matrices (m, 12, 12) before end releases are condensed."""
+        return el.bond_local_stiffness(self.lengths, self.area, self.second_moment_y, self.second_moment_z,
+                                       self.torsion_constant, self.youngs_modulus, self.shear_modulus,
+                                       self.shear_factor)
+
     def local_stiffness(self):
         """Local element matrices (m, 12, 12) with end releases condensed out."""
-        K = el.bond_local_stiffness(self.lengths, self.area, self.second_moment_y, self.second_moment_z,
-                                    self.torsion_constant, self.youngs_modulus, self.shear_modulus,
-                                    self.shear_factor)
+        K = self.element_stiffness()
         if self.releases.any():
             K = condense_releases(K, self.releases)
         return K
 
     def frames(self):
-        """Local axes γ (m, 3, 3) of every bond (SPEC 1 rule)."""
-        return el.bond_frames(self.nodes[self.bonds[:, 0]], self.nodes[self.bonds[:, 1]])
+        """Local axes γ (m, 3, 3) of every bond: SPEC 1 rule, or the bond's reference vector and roll."""
+        return el.oriented_bond_frames(self.nodes[self.bonds[:, 0]], self.nodes[self.bonds[:, 1]],
+                                       self.reference_vectors, self.roll_angles)
+
+    def member_load_vectors(self, loads, gamma=None):
+        """Equivalent nodal loads of member loads: local, release-condensed (m, 12), and global nodal (n, 6)."""
+        gamma = self.frames() if gamma is None else gamma
+        phi_y, phi_z = self.shear_parameters()
+        P = equivalent_nodal_loads(loads, self.lengths, phi_y, phi_z)
+        if self.releases.any():
+            P = condense_release_loads(self.element_stiffness(), self.releases, P)
+        nodal = np.zeros((self.n_nodes, 6))
+        P_global = el.to_global(P, gamma)
+        np.add.at(nodal, self.bonds[:, 0], P_global[:, :6])
+        np.add.at(nodal, self.bonds[:, 1], P_global[:, 6:])
+        return P, nodal
+
+    def _case_actions(self, case, gamma):
+        """Nodal loads (n, 6) of a case with its member loads' equivalents, the local loads and P_e."""
+        nodal = self.loads.get(case, np.zeros((self.n_nodes, 6)))
+        member = self.local_member_loads(case, gamma)
+        if member is None or not member.any:
+            return nodal, None, None
+        P, equivalent = self.member_load_vectors(member, gamma)
+        return nodal + equivalent, member, P
 
     def choose_dofs(self, dofs="auto"):
         """The DOFs per node the scene needs: ``(indices, description)`` (SPEC 2.3)."""
         if not isinstance(dofs, str) or dofs not in ("auto", "3d", "planar", "grid"):
             raise ValueError(f"unknown dofs option {dofs!r}: use 'auto', '3d', 'planar' or 'grid'")
+        self._refuse_empty()
         if dofs == "3d":
             return tuple(range(6)), "3D frame (6 DOFs per node: ux uy uz rx ry rz)"
         flat = [axis for axis in (2, 1, 0) if np.ptp(self.nodes[:, axis]) <= 1e-12 * max(np.ptp(self.nodes), 1e-300)]
@@ -229,8 +430,12 @@ class Frame:
                 raise ValueError(f"dofs={dofs!r} needs all nodes in one coordinate plane; they are not")
             return tuple(range(6)), "3D frame (6 DOFs per node: ux uy uz rx ry rz)"
         normal = flat[0]
-        actions = np.abs(sum(self.loads.values(), np.zeros((self.n_nodes, 6))))
-        actions = actions + np.abs(self.prescribed)
+        gamma = self.frames()
+        actions = np.zeros((self.n_nodes, 6))
+        for case in self.load_cases:
+            actions += np.abs(self._case_actions(case, gamma)[0])
+        for values in self.settlements.values():
+            actions += np.abs(values)
         planar, grid = PLANAR_DOFS[normal], GRID_DOFS[normal]
         uses_planar = actions[:, list(planar)].any()
         uses_grid = actions[:, list(grid)].any()
@@ -245,6 +450,10 @@ class Frame:
             return grid, f"grid normal to {plane} (3 bending DOFs per node: {describe(grid)})"
         return tuple(range(6)), "3D frame (6 DOFs per node: ux uy uz rx ry rz)"
 
+    def _refuse_empty(self):
+        if self.n_nodes == 0:
+            raise ValueError("the frame is empty (no nodes and no bonds): there is nothing to solve")
+
     def stiffness_matrix(self, active_dofs=tuple(range(6))):
         """Global stiffness (BSR, node-major, len(active_dofs) DOFs per node) and the element data."""
         K_local = self.local_stiffness()
@@ -256,98 +465,175 @@ class Frame:
         return assemble_node_blocks(K_global, self.bonds, self.n_nodes), K_local, gamma
 
     # ------------------------------------------------------------------ solve
-    def solve(self, case=DEFAULT_CASE, dofs="auto", solver="auto", rtol=1e-9):
+    def _cases_to_solve(self, cases):
+        defined = self.load_cases
+        if cases is None:
+            return defined or [DEFAULT_CASE]
+        cases = [cases] if isinstance(cases, str) else list(cases)
+        allowed = set(defined) | ({DEFAULT_CASE} if not defined else set())
+        unknown = [c for c in cases if c not in allowed]
+        if unknown:
+            raise ValueError(f"unknown load case(s) {', '.join(map(repr, unknown))}; defined: "
+                             f"{', '.join(map(repr, defined)) or 'none'}")
+        return cases
+
+    def solve(self, case=DEFAULT_CASE, dofs="auto", solver="auto", rtol=None, refinement="auto"):
         """Solve one load case; see ``solve_cases`` for the options."""
-        if case not in self.loads and case != DEFAULT_CASE:
-            raise ValueError(f"unknown load case {case!r}; defined: {sorted(self.loads) or 'none'}")
-        return self.solve_cases(cases=[case], dofs=dofs, solver=solver, rtol=rtol)[case]
+        defined = self.load_cases
+        if case == DEFAULT_CASE and defined and DEFAULT_CASE not in defined:
+            raise ValueError(f"this frame has no loads in the default case: its loads are in the named load "
+                             f"cases {', '.join(map(repr, defined))}; use solve(case=...), solve_cases() "
+                             "or combine({...})")
+        return self.solve_cases(cases=[case], dofs=dofs, solver=solver, rtol=rtol, refinement=refinement)[case]
 
-    def solve_cases(self, cases=None, dofs="auto", solver="auto", rtol=1e-9, refinement="auto"):
-        """Solve every load case from one factorisation → ``{case: StaticResult}``.
+    def _stiffness_key(self, active, method, rtol):
+        """A digest of everything the factorisation depends on (so a changed scene refactorises)."""
+        digest = hashlib.blake2b(digest_size=16)
+        for array in (self.nodes, self.bonds, self.fixed, self.springs, self.releases, self.area,
+                      self.second_moment_y, self.second_moment_z, self.torsion_constant, self.youngs_modulus,
+                      self.shear_modulus, self.shear_factor, self.reference_vectors, self.roll_angles):
+            digest.update(np.ascontiguousarray(array).tobytes())
+        digest.update(repr((tuple(active), method, rtol)).encode())
+        return digest.hexdigest()
 
-        dofs   : ``"auto"`` (planar/grid scenes use 3 DOFs per node), ``"3d"``, ``"planar"``, ``"grid"``.
-        solver : ``"auto"``, ``"direct"`` (SuperLU) or ``"iterative"`` (PCG + AMG).
-        rtol   : relative accuracy asked for; a condition estimate κ with κ·ε > rtol warns.
-        refinement : steps of mixed-precision iterative refinement u += K⁻¹(f − K u), the residual
-            evaluated in extended (long double) precision; ``"auto"`` = 3 steps when κ ε > rtol, else 0.
-        """
-        from .results import StaticResult
-
-        if solver not in ("auto", "direct", "iterative"):
-            raise ValueError(f"unknown solver {solver!r}: use 'auto', 'direct' or 'iterative'")
-        cases = list(self.loads) if cases is None else list(cases)
-        if not cases:
-            cases = [DEFAULT_CASE]
+    def _system(self, active, solver, rtol):
+        """Assemble, check, scale and factorise K_ff once per scene (cached on the frame)."""
+        n, k = self.n_nodes, len(active)
+        method = solver
+        fixed = self.fixed[:, active].ravel()
+        if method == "auto":
+            method = "direct" if np.count_nonzero(~fixed) <= DIRECT_SOLVER_LIMIT else "iterative"
+        pcg_rtol = min(rtol, 1e-9) * 1e-1
+        key = self._stiffness_key(active, method, pcg_rtol if method == "iterative" else None)
+        if self._factorisation is not None and self._factorisation["key"] == key:
+            return self._factorisation
+        self._factorisation = None
         seconds = {}
         start = time.perf_counter()
-        active, description = self.choose_dofs(dofs)
-        k = len(active)
         K, K_local, gamma = self.stiffness_matrix(active)
         seconds["assembly"] = time.perf_counter() - start
-
-        n = self.n_nodes
-        fixed = self.fixed[:, active].ravel()
         springs = self.springs[:, active].ravel()
-        prescribed = self.prescribed[:, active].ravel()
-        loads = np.stack([self.loads.get(c, np.zeros((n, 6)))[:, active].ravel() for c in cases], axis=1)
         self._check_mechanisms(active, fixed, springs)
-
         free = np.flatnonzero(~fixed)
         constrained = np.flatnonzero(fixed)
         K_csr = K.tocsr()
         K_total = K_csr + sp.diags(springs) if springs.any() else K_csr
         free_rows = K_total[free]
         K_ff = free_rows[:, free]
-        rhs = loads[free] - (free_rows[:, constrained] @ prescribed[constrained])[:, None]
+        K_fc = free_rows[:, constrained]
         del free_rows
-
         start = time.perf_counter()
         try:
             scale = jacobi_scaling(K_ff)
         except SingularStiffnessError as error:
             raise MechanismError(self._name_equations(error, free, active, "have no stiffness")) from None
-        method = solver
-        if method == "auto":
-            method = "direct" if free.size <= DIRECT_SOLVER_LIMIT else "iterative"
         try:
             if method == "direct":
                 linear = DirectSolver(scale_symmetrically(K_ff, scale))
             else:  # scales K_ff while embedding it in node blocks: one matrix copy fewer
                 near_null = rigid_body_modes(self.nodes, active)[free] / scale[:, None]
-                linear = IterativeSolver(K_ff, near_null_space=near_null, rtol=min(rtol, 1e-9) * 1e-1,
+                linear = IterativeSolver(K_ff, near_null_space=near_null, rtol=pcg_rtol,
                                          free=free, n_dofs=n * k, dofs_per_node=k, scale=scale)
         except SingularStiffnessError as error:
             raise MechanismError(self._name_equations(error, free, active, "are not restrained")) from None
         seconds["factorisation"] = time.perf_counter() - start
         start = time.perf_counter()
-        solution = scale[:, None] * linear.solve(scale[:, None] * rhs)
-        seconds["solve"] = time.perf_counter() - start
-        start = time.perf_counter()
         condition = linear.condition_estimate()
         seconds["condition estimate"] = time.perf_counter() - start
+        K_ff = sp.csr_matrix(K_ff)
+        row_sums = np.add.reduceat(np.abs(K_ff.data), K_ff.indptr[:-1]) if K_ff.nnz else np.zeros(1)
+        self._factorisation = dict(
+            key=key, K_csr=K_csr, K_local=K_local, gamma=gamma, fixed=fixed, springs=springs, free=free,
+            constrained=constrained, K_ff=K_ff, K_fc=K_fc, scale=scale, linear=linear, condition=condition,
+            matrix_norm=float(row_sums.max()) if K_ff.shape[0] else 0.0, seconds=seconds)  # ‖K_ff‖∞
+        return self._factorisation
+
+    def solve_cases(self, cases=None, dofs="auto", solver="auto", rtol=None, refinement="auto"):
+        """Solve every load case from one factorisation → ``{case: StaticResult}``.
+
+        The factorisation is kept on the frame and reused by later solves and combinations
+        while supports, springs, releases, sections and local axes stay the same.
+
+        dofs   : ``"auto"`` (planar/grid scenes use 3 DOFs per node), ``"3d"``, ``"planar"``, ``"grid"``.
+        solver : ``"auto"``, ``"direct"`` (SuperLU) or ``"iterative"`` (PCG + AMG).
+        rtol   : relative accuracy asked for (default 1e-9). A condition estimate κ (of the
+            Jacobi-scaled system, whichever solver ran) with κ·ε > rtol warns (ConditioningWarning);
+            a relative residual ‖K u − f‖/‖f‖ above max(rtol, 10 κ ε) after refinement warns
+            (AccuracyWarning) or, when rtol was given, raises AccuracyError.
+        refinement : steps of mixed-precision iterative refinement u += K⁻¹(f − K u), the residual
+            evaluated in extended (long double) precision; ``"auto"`` = 3 steps when κ ε > rtol
+            or the residual exceeds rtol, else 0.
+        """
+        from .results import StaticResult
+
+        if solver not in ("auto", "direct", "iterative"):
+            raise ValueError(f"unknown solver {solver!r}: use 'auto', 'direct' or 'iterative'")
+        explicit = rtol is not None
+        rtol = 1e-9 if rtol is None else float(rtol)
+        if not (np.isfinite(rtol) and rtol > 0):
+            raise ValueError(f"rtol must be finite and > 0, got {plain(rtol)}")
+        if refinement != "auto" and not (float(refinement) == int(refinement) >= 0):
+            raise ValueError(f"refinement must be 'auto' or a number of steps >= 0, got {refinement!r}")
+        cases = self._cases_to_solve(cases)
+        self._refuse_empty()
+        active, description = self.choose_dofs(dofs)
+        n, k = self.n_nodes, len(active)
+        system = self._system(active, solver, rtol)
+        seconds = dict(system["seconds"])
+        K_csr, K_local, gamma = system["K_csr"], system["K_local"], system["gamma"]
+        fixed, springs, free, constrained = (system[name] for name in ("fixed", "springs", "free", "constrained"))
+        K_ff, linear, scale, condition = system["K_ff"], system["linear"], system["scale"], system["condition"]
+
+        actions = [self._case_actions(case, gamma) for case in cases]
+        loads = np.stack([a[0][:, active].ravel() for a in actions], axis=1)
+        prescribed = np.stack([self.settlements.get(c, np.zeros((n, 6)))[:, active].ravel() for c in cases], axis=1)
+        prescribed[~fixed] = 0.0
+        rhs = loads[free] - system["K_fc"] @ prescribed[constrained]
+
+        start = time.perf_counter()
+        solution = scale[:, None] * linear.solve(scale[:, None] * rhs)
+        seconds["solve"] = time.perf_counter() - start
+
+        def relative_residuals(x):
+            r = np.linalg.norm(K_ff @ x - rhs, axis=0)
+            reference = np.linalg.norm(rhs, axis=0)
+            return np.where(reference > 0, r / np.where(reference > 0, reference, 1.0), 0.0)
+
         eps = np.finfo(float).eps
-        steps = (3 if condition * eps > rtol else 0) if refinement == "auto" else int(refinement)
+        # what a backward-stable solve reaches: rtol, or κ ε where the conditioning forbids rtol
+        reachable = max(rtol, 10.0 * condition * eps)
+        residuals = relative_residuals(solution)
+        if refinement == "auto":
+            steps = 3 if (condition * eps > rtol or residuals.max(initial=0.0) > reachable) else 0
+        else:
+            steps = int(refinement)
         if steps:
             start = time.perf_counter()
             solution = refine_in_extended_precision(K_ff, rhs, solution, scale, linear, steps)
             seconds["refinement"] = time.perf_counter() - start
+            residuals = relative_residuals(solution)
         if condition * eps > rtol:
             warnings.warn(
                 f"condition estimate {condition:.2e} of the scaled stiffness matrix: about "
                 f"{np.log10(condition):.0f} of 16 digits may be lost, more than rtol={rtol:g} allows",
                 ConditioningWarning, stacklevel=2)
+        worst = int(np.argmax(residuals)) if residuals.size else 0
+        if residuals.size and residuals[worst] > reachable:
+            message = (f"load case {cases[worst]!r}: relative residual ‖K u − f‖/‖f‖ = {residuals[worst]:.1e} "
+                       f"exceeds its tolerance {reachable:.1e} (rtol={rtol:g}, condition estimate "
+                       f"{condition:.1e}) with the {linear.name} solver after {steps} refinement step(s); "
+                       "try solver='direct', refinement=10, or a better-conditioned model")
+            if explicit:
+                raise AccuracyError(message)
+            warnings.warn(message, AccuracyWarning, stacklevel=2)
 
-        K_ff = sp.csr_matrix(K_ff)
-        row_sums = np.add.reduceat(np.abs(K_ff.data), K_ff.indptr[:-1]) if K_ff.nnz else np.zeros(1)
-        matrix_norm = float(row_sums.max()) if K_ff.shape[0] else 0.0  # ‖K‖∞ (no rows are empty)
+        matrix_norm = system["matrix_norm"]
         results = {}
         for j, case in enumerate(cases):
             start = time.perf_counter()
-            u = prescribed.copy()
+            u = prescribed[:, j].copy()
             u[free] = solution[:, j]
             residual_vector = K_ff @ solution[:, j] - rhs[:, j]
-            reference = np.linalg.norm(rhs[:, j])
-            residual = float(np.linalg.norm(residual_vector) / reference) if reference > 0 else 0.0
             scale_of_terms = matrix_norm * np.abs(solution[:, j]).max(initial=0.0) + np.abs(rhs[:, j]).max(initial=0.0)
             backward_error = float(np.abs(residual_vector).max(initial=0.0) / scale_of_terms) if scale_of_terms > 0 else 0.0
             reactions_active = K_csr @ u - loads[:, j]
@@ -358,20 +644,41 @@ class Frame:
             reactions[:, active] = reactions_active.reshape(n, k)
             u_elements = np.concatenate([full_u[self.bonds[:, 0]], full_u[self.bonds[:, 1]]], axis=1)
             forces = np.einsum("mij,mj->mi", K_local, el.to_local(u_elements, gamma))
+            member, P = actions[j][1], actions[j][2]
+            if P is not None:
+                forces -= P   # end forces F = K d − P_e (P_e: equivalent nodal loads = −fixed-end forces)
             case_seconds = dict(seconds, recovery=time.perf_counter() - start)
             results[case] = StaticResult(
                 frame=self, case=case, displacements=full_u[:, :3], rotations=full_u[:, 3:],
                 reactions=reactions, bond_forces=forces,
                 bond_stresses=self.bond_stresses(forces),
-                residual=residual, backward_error=backward_error, condition_estimate=condition, active_dofs=description,
-                solver=linear.name, n_equations=int(free.size), iterations=int(getattr(linear, "iterations", 0)),
-                seconds=case_seconds)
+                residual=float(residuals[j]), backward_error=backward_error, condition_estimate=condition,
+                active_dofs=description, solver=linear.name, n_equations=int(free.size),
+                iterations=int(getattr(linear, "iterations", 0)), seconds=case_seconds, member_loads=member)
         return results
 
-    def combine(self, factors, **options):
-        """Load combination Σ factor·case (linear superposition) from one factorisation."""
-        results = self.solve_cases(cases=list(factors), **options)
-        return sum_results(results, factors)
+    def combine(self, factors, name=None, **options):
+        """Load combinations Σ factor·case (linear superposition) from the one factorisation.
+
+        ``factors`` is ``{case: factor}`` → one ``StaticResult`` named ``name`` (default
+        "1.35·D + 1.5·L"), or ``{name: {case: factor}}`` → ``{name: StaticResult}``. Settlements
+        are factored like loads, so a combination's supports take the combined prescribed values.
+        Options as ``solve_cases``.
+        """
+        several = bool(factors) and all(isinstance(v, Mapping) for v in factors.values())
+        combinations = dict(factors) if several else {name: factors}
+        if not combinations or any(not isinstance(c, Mapping) or not c for c in combinations.values()):
+            raise ValueError("combine needs {case: factor, …} or {name: {case: factor, …}, …} with at least "
+                             "one case")
+        for label, combination in combinations.items():
+            for case, factor in combination.items():
+                if not (isinstance(factor, (int, float, np.number)) and np.isfinite(factor)):
+                    raise ValueError(f"factor of load case {case!r} in combination {label!r} is {factor!r}: "
+                                     "it must be a finite number")
+        needed = list(dict.fromkeys(c for combination in combinations.values() for c in combination))
+        results = self.solve_cases(cases=needed, **options)
+        out = {label: sum_results(results, combination, label) for label, combination in combinations.items()}
+        return out if several else out[name]
 
     # --------------------------------------------------------- diagnostics
     def _check_mechanisms(self, active, fixed, springs):
@@ -456,24 +763,71 @@ def condense_releases(K, releases):
         try:
             correction = Kkr @ np.linalg.solve(Krr, Krk)
         except np.linalg.LinAlgError:
-            raise ValueError(f"end releases {describe(r % 6)} of bond {which[0]} leave it unstable") from None
+            raise ValueError(f"end releases {describe_released(r)} of bond {which[0]} leave it unstable "
+                             "(no stiffness is left against them)") from None
         Kc = np.zeros_like(Kb)
         Kc[np.ix_(np.arange(which.size), kept, kept)] = Kb[:, kept][:, :, kept] - correction
         K[which] = Kc
     return K
 
 
-def sum_results(results, factors):
-    """Σ factor · result for linear results of the same frame."""
+def describe_released(local_dofs):
+    """Local end DOFs 0…11 → "rz at end α, rz at end β"."""
+    return ", ".join(f"{DOF_NAMES[d % 6]} at end {'α' if d < 6 else 'β'}" for d in local_dofs)
+
+
+def condense_release_loads(K, releases, P):
+    """Equivalent loads of released ends moved to the kept DOFs: P_k − K_kr K_rr⁻¹ P_r, P_r → 0.
+
+    ``K`` (m, 12, 12) before condensation, ``P`` (m, 12) local equivalent nodal loads.
+    """
+    P = P.copy()
+    patterns, inverse = np.unique(releases, axis=0, return_inverse=True)
+    for p, pattern in enumerate(patterns):
+        which = np.flatnonzero(inverse.ravel() == p)
+        if not pattern.any() or not P[which].any():
+            continue
+        r, kept = np.flatnonzero(pattern), np.flatnonzero(~pattern)
+        Kb = K[which]
+        moved = np.linalg.solve(Kb[:, r][:, :, r], P[which][:, r, None])[:, :, 0]
+        P[np.ix_(which, kept)] -= np.einsum("mkr,mr->mk", Kb[:, kept][:, :, r], moved)
+        P[np.ix_(which, r)] = 0.0
+    return P
+
+
+def released_end_values(K, releases, local_displacements, P=None):
+    """Member-end displacements d (m, 12) with released DOFs filled in: d_r = K_rr⁻¹ (P_r − K_rk d_k).
+
+    ``K`` before condensation; ``P`` the (uncondensed) equivalent nodal loads or None.
+    """
+    d = np.array(local_displacements, float)
+    patterns, inverse = np.unique(releases, axis=0, return_inverse=True)
+    for p, pattern in enumerate(patterns):
+        if not pattern.any():
+            continue
+        which = np.flatnonzero(inverse.ravel() == p)
+        r, kept = np.flatnonzero(pattern), np.flatnonzero(~pattern)
+        Kb = K[which]
+        right = -np.einsum("mrk,mk->mr", Kb[:, r][:, :, kept], d[np.ix_(which, kept)])
+        if P is not None:
+            right += P[np.ix_(which, r)]
+        d[np.ix_(which, r)] = np.linalg.solve(Kb[:, r][:, :, r], right[:, :, None])[:, :, 0]
+    return d
+
+
+def sum_results(results, factors, name=None):
+    """Σ factor · result for linear results of the same frame (a load combination called ``name``)."""
     from .results import StaticResult
 
     items = [(results[c], f) for c, f in factors.items()]
     first = items[0][0]
-    total = {name: sum(f * getattr(r, name) for r, f in items)
-             for name in ("displacements", "rotations", "reactions", "bond_forces")}
+    total = {key: sum(f * getattr(r, key) for r, f in items)
+             for key in ("displacements", "rotations", "reactions", "bond_forces")}
     frame = first.frame
+    member = [(f, r.member_loads) for r, f in items if r.member_loads is not None]
     return StaticResult(
-        frame=frame, case=" + ".join(f"{f:g}·{c}" for c, f in factors.items()),
+        frame=frame, case=name if name is not None else " + ".join(f"{f:g}·{c}" for c, f in factors.items()),
+        member_loads=sum_local_loads(member) if member else None,
         bond_stresses=frame.bond_stresses(total["bond_forces"]),
         residual=max(r.residual for r, _ in items), backward_error=max(r.backward_error for r, _ in items),
         condition_estimate=first.condition_estimate,

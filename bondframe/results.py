@@ -7,17 +7,20 @@ from typing import NamedTuple
 import numpy as np
 
 from . import element as el
+from .member_loads import empty_local_loads, equivalent_nodal_loads, load_integrals
 
 
 class BondDiagrams(NamedTuple):
     """Section forces and deflections along bonds, at ``x`` = s·L from end α (local axes).
 
-    Section forces act on the +x face of the part [0, x] (tension, SPEC sign):
-    N = −F_αx, V_y = −F_αy, V_z = −F_αz, T = −M_αx,
-    M_y(x) = −M_αy − x F_αz, M_z(x) = −M_αz + x F_αy.
-    Deflections integrate θ_z' = M_z/(E I_z), v' = θ_z + f_s V_y/(G A) and
-    θ_y' = M_y/(E I_y), w' = −θ_y + f_s V_z/(G A): exact for unloaded spans,
-    shear deformation included.
+    Section forces act on the +x face of the part [0, x] (tension, SPEC sign); with the load
+    integrals F_j, C_j of ``member_loads.load_integrals`` (zero for unloaded spans):
+    N = −F_αx − F1_x, V_y = −F_αy − F1_y, V_z = −F_αz − F1_z, T = −M_αx − C0_x,
+    M_y(x) = −M_αy − x F_αz − F2_z − C0_y, M_z(x) = −M_αz + x F_αy + F2_y − C0_z.
+    Deflections integrate θ_z' = M_z/(E I_z), v' = θ_z + f_s V_y/(G A),
+    θ_y' = M_y/(E I_y), w' = −θ_y + f_s V_z/(G A) and u' = N/(E A) in closed form from the
+    member-end values (released ends recovered from the element): exact under nodal and
+    member loads, shear deformation included.
     """
 
     s: np.ndarray             #: (p,) positions along the bond, 0 = α … 1 = β
@@ -50,6 +53,12 @@ class StaticResult:
     n_equations: int
     iterations: int = 0
     seconds: dict = field(default_factory=dict)
+    member_loads: object = None  #: member loads of the case (local axes, ``member_loads.LocalLoads``) or None
+
+    @property
+    def local_axes(self):
+        """Local axes γ (m, 3, 3) of the bonds, rows x̂, ŷ, ẑ in global axes."""
+        return self.frame.frames()
 
     def utilisation(self, tensile_strength, compressive_strength, shear_strength):
         """max(σ_T/σ_T,allow, σ_C/σ_C,allow, τ/τ_allow) per bond (≥ 1 means failure)."""
@@ -66,41 +75,43 @@ class StaticResult:
 
     def diagrams(self, bond_ids=None, points=21):
         """Axial, shear, torsion and bending diagrams and the deflected shape of bonds."""
+        from .model import released_end_values
+        from .validation import checked_ids
+
         f = self.frame
-        ids = np.arange(f.n_bonds) if bond_ids is None else np.atleast_1d(bond_ids).astype(int)
-        s = np.linspace(0.0, 1.0, points)
+        ids = np.arange(f.n_bonds) if bond_ids is None else checked_ids(bond_ids, f.n_bonds, "bond")
+        if int(points) != points or points < 2:
+            raise ValueError(f"points must be an integer >= 2, got {points!r}")
+        s = np.linspace(0.0, 1.0, int(points))
         L = f.lengths[ids][:, None]
         x = s[None, :] * L
         F = self.bond_forces[ids]
         d = self.local_end_displacements()[ids]
+        loads = self.member_loads if self.member_loads is not None else empty_local_loads(f.n_bonds)
+        released = f.releases[ids]
+        if released.any():
+            phi_y, phi_z = f.shear_parameters()
+            P = equivalent_nodal_loads(loads, f.lengths, phi_y, phi_z)[ids] if loads.any else None
+            d = released_end_values(f.element_stiffness()[ids], released, d, P)
+        F1, F2, F3, F4, C0, C1, C2 = load_integrals(loads, ids, x, f.lengths[ids])
         E, G, A = f.youngs_modulus[ids, None], f.shear_modulus[ids, None], f.area[ids, None]
         Iy, Iz = f.second_moment_y[ids, None], f.second_moment_z[ids, None]
         fs = f.shear_factor[ids, None]
-        ones = np.ones_like(x)
-        axial, shear_y, shear_z, torsion = (-F[:, [c]] * ones for c in (0, 1, 2, 3))
-        moment_y = -F[:, [4]] - x * F[:, [2]]
-        moment_z = -F[:, [5]] + x * F[:, [1]]
-
-        def bending(theta_alpha, alpha_value, integral, shear_strain, sign):
-            # value(x) = alpha + sign·(θ_α x + ∫∫ M/EI) + γ x; θ_α from the β end when released
-            return alpha_value + sign * (theta_alpha * x + integral) + shear_strain * x
-
-        released = f.releases[ids]
-        # x–y plane: θ_z' = M_z/EI_z
-        int_z = (-F[:, [5]] * x**2 / 2 + F[:, [1]] * x**3 / 6) / (E * Iz)
-        gamma_y = fs * shear_y / (G * A)
-        theta_az = d[:, [5]].copy()
-        rel = released[:, 5] | released[:, 11]
-        theta_az[rel] = ((d[rel, 7:8] - d[rel, 1:2] - int_z[rel, -1:] - gamma_y[rel, -1:] * L[rel]) / L[rel])
-        v = bending(theta_az, d[:, [1]], int_z, gamma_y, 1.0)
-        # x–z plane: θ_y' = M_y/EI_y, w' = −θ_y + γ
-        int_y = (-F[:, [4]] * x**2 / 2 - F[:, [2]] * x**3 / 6) / (E * Iy)
-        gamma_z = fs * shear_z / (G * A)
-        theta_ay = d[:, [4]].copy()
-        rel = released[:, 4] | released[:, 10]
-        theta_ay[rel] = -((d[rel, 8:9] - d[rel, 2:3] + int_y[rel, -1:] - gamma_z[rel, -1:] * L[rel]) / L[rel])
-        w = bending(theta_ay, d[:, [2]], int_y, gamma_z, -1.0)
-        u = d[:, [0]] + axial * x / (E * A)
+        axial = -F[:, [0]] - F1[..., 0]
+        shear_y = -F[:, [1]] - F1[..., 1]
+        shear_z = -F[:, [2]] - F1[..., 2]
+        torsion = -F[:, [3]] - C0[..., 0]
+        moment_y = -F[:, [4]] - x * F[:, [2]] - F2[..., 2] - C0[..., 1]
+        moment_z = -F[:, [5]] + x * F[:, [1]] + F2[..., 1] - C0[..., 2]
+        # x–y plane: v = v_α + θ_α x + ∫∫ M_z/EI_z + ∫ f_s V_y/GA
+        v = (d[:, [1]] + d[:, [5]] * x
+             + (-F[:, [5]] * x**2 / 2 + F[:, [1]] * x**3 / 6 + F4[..., 1] - C2[..., 2]) / (E * Iz)
+             + fs * (-F[:, [1]] * x - F2[..., 1]) / (G * A))
+        # x–z plane: w = w_α − θ_α x − ∫∫ M_y/EI_y + ∫ f_s V_z/GA
+        w = (d[:, [2]] - d[:, [4]] * x
+             - (-F[:, [4]] * x**2 / 2 - F[:, [2]] * x**3 / 6 - F4[..., 2] - C2[..., 1]) / (E * Iy)
+             + fs * (-F[:, [2]] * x - F2[..., 2]) / (G * A))
+        u = d[:, [0]] + (-F[:, [0]] * x - F2[..., 0]) / (E * A)
         deflection = np.stack([u, v, w], axis=2)
         gamma = f.frames()[ids]
         start = f.nodes[f.bonds[ids, 0]]

@@ -725,7 +725,13 @@ class Frame:
         items = [f"node {e // k} {DOF_NAMES[active[e % k]]}" for e in equations[:10]]
         more = f" and {equations.size - 10} more" if equations.size > 10 else ""
         detail = f": {', '.join(items)}{more}" if items else ""
-        return (f"mechanism: {error}; these DOFs {what}{detail} "
+        hinges = []
+        for node in dict.fromkeys(int(e // k) for e in equations[:10]):
+            for end, offset in ((0, 0), (1, 6)):
+                for bond in np.flatnonzero((self.bonds[:, end] == node) & self.releases[:, offset:offset + 6].any(axis=1)):
+                    hinges.append(f"bond {bond} {describe_released(np.flatnonzero(self.releases[bond, offset:offset + 6]) + offset)}")
+        released = f"; end releases at these nodes: {'; '.join(hinges[:10])}" if hinges else ""
+        return (f"mechanism: {error}; these DOFs {what}{detail}{released} "
                 "(check end releases, loose nodes and supports)")
 
 

@@ -57,6 +57,9 @@ BAD_INPUTS = [
     ("solve() with only named cases", lambda f: f.load(2, force=(0, -1, 0), case="D").load(1, force=(1, 0, 0), case="W")
      .solve(), "no loads in the default case: its loads are in the named load cases 'D', 'W'"),
     ("rtol not positive", lambda f: f.solve(rtol=-1e-9), "rtol must be finite and > 0, got -1e-09"),
+    ("twist released at both sides of a node", lambda f: f.fix(2).release(0, "b", "rx").release(1, "a", "rx")
+     .load(1, force=(0, -1, 0)).solve(dofs="3d"), "node 1 rx; end releases at these nodes: bond 1 rx at end α; "
+     "bond 0 rx at end β"),
     ("release leaving no stiffness", lambda f: f.release(1, "both", "ux").load(2, force=(1, 0, 0)).solve(dofs="3d"),
      "end releases ux at end α, ux at end β of bond 1"),
 ]

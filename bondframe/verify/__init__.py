@@ -11,4 +11,5 @@ STATIC_FAMILIES = {
     "S4": "bondframe.verify.portal_frame",
     "S5": "bondframe.verify.plates",
     "S6": "bondframe.verify.ring",
+    "S7": "bondframe.verify.member_loads",
 }

@@ -21,11 +21,15 @@ def axial_strain(initial_height_m, z_top_m, z_bottom_m, max_overlap_top_m, max_o
     return (initial_height_m - height) / initial_height_m
 
 
-def choose_radial_pairs(positions, radii, axis_point, height_fraction=0.5, n_pairs=4, band=None):
+def choose_radial_pairs(positions, radii, axis_point=None, height_fraction=0.5, n_pairs=4, band=None):
     """Indices (n_pairs, 2) of opposite surface particles at mid-height (SPEC 4.3).
 
     For each of ``n_pairs`` directions φ_k = kπ/n_pairs in the XY plane, picks in a band around
-    mid-height the particle farthest out along +φ_k and the one farthest out along −φ_k.
+    mid-height (default half-width 2 × the largest radius) the particle farthest out along +φ_k
+    and the one farthest out along −φ_k.
+
+    ``axis_point`` is accepted for existing callers and not used: which particle lies farthest
+    out along a direction does not depend on the origin the positions are measured from.
     """
     positions = np.asarray(positions, float)
     z = positions[:, 2]
@@ -34,7 +38,7 @@ def choose_radial_pairs(positions, radii, axis_point, height_fraction=0.5, n_pai
     near = np.flatnonzero(np.abs(z - z_mid) <= band)
     if near.size < 2 * n_pairs:
         raise ValueError(f"only {near.size} particles within {band:g} m of mid-height: cannot choose {n_pairs} pairs")
-    relative = positions[near, :2] - np.asarray(axis_point, float)[:2]
+    relative = positions[near, :2]
     pairs = []
     for k in range(n_pairs):
         phi = np.pi * k / n_pairs

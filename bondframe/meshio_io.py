@@ -66,7 +66,7 @@ def frame_from_mesh(mesh, radius, youngs_modulus, poisson_ratio, shear_factor=10
 
 
 def write_result_vtu(result, path):
-    """Write a ``StaticResult`` to VTU: point data u, θ, reactions; line data end forces, stresses."""
+    """Write a ``StaticResult`` to VTU: point data u, θ, reactions; line data end forces, stresses, local axes."""
     import meshio
 
     frame = result.frame
@@ -80,6 +80,8 @@ def write_result_vtu(result, path):
         "axial force [N]": [forces[:, 6]],
         "tensile stress [Pa]": [stresses.tensile], "compressive stress [Pa]": [stresses.compressive],
         "shear stress [Pa]": [stresses.shear], "radius [m]": [frame.radius],
+        "local x axis": [result.local_axes[:, 0]], "local y axis": [result.local_axes[:, 1]],
+        "local z axis": [result.local_axes[:, 2]],
     }
     mesh = meshio.Mesh(frame.nodes, [("line", frame.bonds)], point_data=point_data, cell_data=cell_data)
     mesh.write(path)

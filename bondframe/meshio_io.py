@@ -86,3 +86,24 @@ def write_result_vtu(result, path):
     mesh = meshio.Mesh(frame.nodes, [("line", frame.bonds)], point_data=point_data, cell_data=cell_data)
     mesh.write(path)
     return path
+
+
+def write_modes_vtu(frame, modes, path):
+    """Write the mode shapes of ``modal.modal_analysis`` to VTU for ParaView (warp by vector).
+
+    Point data per mode k: ``mode k translation (f = … Hz)`` (n, 3) and ``mode k rotation (f = … Hz)``
+    (n, 3), mass-normalised; the frequency f_k = ω_k/2π is in the name (VTU keeps no field data).
+    """
+    import meshio
+
+    shapes = np.asarray(modes.mode_shapes)
+    if shapes.ndim != 3 or shapes.shape[1:] != (frame.n_nodes, 6):
+        raise ValueError(f"mode shapes of shape {shapes.shape} do not belong to a frame of {frame.n_nodes} nodes "
+                         f"(expected (k, {frame.n_nodes}, 6))")
+    point_data = {}
+    for k, (shape, frequency) in enumerate(zip(shapes, modes.frequencies)):
+        point_data[f"mode {k} translation (f = {frequency:.6g} Hz)"] = shape[:, :3]
+        point_data[f"mode {k} rotation (f = {frequency:.6g} Hz)"] = shape[:, 3:]
+    mesh = meshio.Mesh(frame.nodes, [("line", frame.bonds)], point_data=point_data)
+    mesh.write(path)
+    return path

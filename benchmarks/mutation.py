@@ -408,6 +408,7 @@ def main(argv=None):
         return 0
     equivalent = json.loads(EQUIVALENT_FILE.read_text()) if EQUIVALENT_FILE.is_file() else {}
 
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit("terminated"))       # so that the copies are removed
     work = Path(tempfile.mkdtemp(prefix="mutation-"))
     base = work / "base"
     shutil.copytree(ROOT, base, ignore=COPY_IGNORE)

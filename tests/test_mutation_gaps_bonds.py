@@ -32,6 +32,7 @@ LOADS = {
     "shear": (1e-7 * Z_HAT, np.zeros(3)),
     "tension and twist": (1e-7 * X_HAT, 3e-6 * X_HAT),
     "compression and bending": (-1e-7 * X_HAT, 2e-6 * Z_HAT),
+    "skew shear and bending": (1e-7 * (0.6 * Y_HAT + Z_HAT), 1e-6 * (Y_HAT - 0.4 * Z_HAT)),
 }
 SPIN = 0.5           # rad per step about the bond axis on both particles: |φ| > SERIES_SPIN_LIMIT
 

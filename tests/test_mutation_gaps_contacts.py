@@ -5,6 +5,7 @@ vectors), an invariance (Galilean, rigid rotation) or the same motion computed a
 (uninterrupted vs resumed, fresh vs re-made contact).
 """
 import math
+import re
 
 import numpy as np
 import pytest
@@ -306,3 +307,68 @@ def test_elastic_energy_is_the_hertz_potential():
     e_star = 1 / ((1 - NU_A**2) / E_A + (1 - NU_B**2) / E_B)
     r_star = R_A * R_B / (R_A + R_B)
     assert contacts.elastic_energy(state) == pytest.approx(8 / 15 * e_star * math.sqrt(r_star) * 3e-5**2.5, rel=1e-9)
+
+
+@pytest.mark.parametrize("restitution, bad", [([0.5, 1.5, 1.0], "[1.5]"), ([0.5, np.nan], "[nan]"),
+                                              ([1.0, 0.0, 0.2], "[0.0]")])
+def test_a_bad_restitution_is_named_among_good_ones(restitution, bad):
+    with pytest.raises(ValueError, match=f"must lie in \\(0, 1\\]; got {re.escape(bad)}$"):
+        damping_ratio(np.array(restitution))
+
+
+def test_rolling_friction_of_one_gives_its_torque():
+    state = pair(2e-5, spins=((0, 0, 0), (20.0, -30.0, 10.0)))
+    _, moments = step(HertzMindlinContacts(ContactParameters(1.0, 10.0, 1.0)), state, 1e-6)
+    _, expected, _, _ = hand_first_step(state, 1.0, 10.0, 1.0, 1e-6)
+    np.testing.assert_allclose(moments, expected, rtol=1e-11, atol=1e-12 * np.abs(expected).max())
+
+
+def test_three_particles_at_one_point_name_the_first_pair():
+    state = State.from_particles([[0, 0, 0]] * 3, [R_A] * 3, RHO, E_A, NU_A)
+    with pytest.raises(ValueError, match="particles 0 and 1 sit at the same point"):
+        step(HertzMindlinContacts(), state, 1e-6)
+
+
+@pytest.mark.parametrize("component", [0, 1, 2])
+def test_a_restored_history_of_a_pair_that_does_not_touch_is_dropped(component):
+    state = pair(-1e-5)                                   # 10 μm apart, inside the skin
+    stored = np.zeros(3)
+    stored[component] = 1e-7
+    contacts = HertzMindlinContacts(skin=1e-3)
+    contacts.set_history({"pairs": [[0, 1]], "tangential_displacement": [stored]})
+    forces, _ = step(contacts, state, 1e-6)
+    assert np.all(forces == 0) and len(contacts.get_history()["pairs"]) == 0
+
+
+def test_a_fresh_component_reports_no_contacts():
+    contacts = HertzMindlinContacts()
+    assert contacts.active_contacts == 0 and contacts.load_carrying_contacts == 0
+    snapshot = contacts.snapshot()
+    assert snapshot.pairs.shape == (0, 2) and snapshot.tangential_forces.shape == (0, 3)
+    assert len(contacts.get_history()["pairs"]) == 0
+
+
+def test_history_is_carried_when_other_pairs_leave_the_neighbour_list():
+    """A third particle near B (listed, never touching) flies off and forces a rebuild: the A–B history
+    is carried to the new list, so A and B feel what they feel without the third particle."""
+    sliding = ((0, 0, 0), (0.0, 0.03, 0.02))
+    runs = []
+    for with_third in (False, True):
+        state = pair(2e-5, sliding)
+        if with_third:
+            third = state.positions[1] + (R_B + R_A + 2e-4) * NORMAL
+            state = State.from_particles(np.vstack([state.positions, third]), [R_A, R_B, R_A], RHO,
+                                         [E_A, E_B, E_A], [NU_A, NU_B, NU_A],
+                                         velocities=[[0, 0, 0], list(sliding[1]), [0, 0, 0]])
+        contacts = HertzMindlinContacts(ContactParameters(0.5, 10.0), skin=1e-3)
+        for k in range(6):
+            if with_third and k == 3:
+                state.positions[2] += 0.05 * NORMAL        # far beyond the skin: a rebuild
+            forces, moments = step(contacts, state, 1e-6)
+            if with_third and k == 0:
+                assert len(contacts.neighbours.pairs) == 2         # B and the third one are listed
+        if with_third:
+            assert contacts.neighbours.builds == 2 and len(contacts.neighbours.pairs) == 1
+        runs.append((forces[:2], moments[:2], contacts.get_history()["tangential_displacement"]))
+    for alone, among in zip(*runs):
+        np.testing.assert_array_equal(among, alone)

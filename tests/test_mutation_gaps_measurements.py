@@ -150,3 +150,11 @@ def test_crossing_takes_the_first_upward_crossing_on_the_ascending_branch():
 def test_a_record_that_never_strains_has_no_modulus():
     props = bulk_properties([0.0, 0.0, 0.0], [0.0, 1e6, 2e6], [0.0, 0.0, 0.0])
     assert np.isnan(props.secant_modulus_pa) and np.isnan(props.poisson_ratio)
+
+
+def test_helpers_take_plain_lists():
+    positions = [[0, 0, 0], [3, 4, 9], [1, 1, -2], [1, 3, 5]]
+    assert mean_pair_distance(positions, np.array([[0, 1], [2, 3]])) == pytest.approx(3.5, rel=1e-14)
+    ring_positions, radii = decoy_specimen()
+    np.testing.assert_array_equal(choose_radial_pairs(ring_positions.tolist(), radii.tolist()),
+                                  choose_radial_pairs(ring_positions, radii))

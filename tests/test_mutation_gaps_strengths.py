@@ -134,3 +134,11 @@ def test_truncated_normal_draws_respect_the_limit_and_keep_the_count():
     assert stats.kstest(draws, stats.truncnorm(-0.5, 0.5).cdf).pvalue > 1e-3
     unbounded = truncated_normal_draws(5000, np.inf, np.random.default_rng(9))
     np.testing.assert_array_equal(unbounded, np.random.default_rng(9).standard_normal(5000))
+
+
+def test_the_default_seed_is_zero():
+    # scenes that do not pass a seed rely on the documented default for reproducible strengths
+    np.testing.assert_array_equal(bond_strengths(50, *MEANS, 0.5, 0.5, 0.5).as_columns(),
+                                  bond_strengths(50, *MEANS, 0.5, 0.5, 0.5, seed=0).as_columns())
+    assert not np.array_equal(bond_strengths(50, *MEANS, 0.5, 0.5, 0.5).tensile,
+                              bond_strengths(50, *MEANS, 0.5, 0.5, 0.5, seed=1).tensile)

@@ -48,8 +48,8 @@ def _scaled_system(frame, mass, rotary_inertia, supported, dofs):
     rotary_inertia = np.broadcast_to(np.asarray(rotary_inertia, float), (n,))
     bad = np.flatnonzero(~(mass > 0) | ~(rotary_inertia > 0))
     if bad.size:
-        raise ValueError(f"node {bad[0]} has mass {mass[bad[0]]!r} and rotary inertia "
-                         f"{rotary_inertia[bad[0]]!r}: both must be > 0")
+        raise ValueError(f"node {bad[0]} has mass {float(mass[bad[0]])} and rotary inertia "
+                         f"{float(rotary_inertia[bad[0]])}: both must be > 0")
     if dofs == "auto":
         active, description = frame.choose_dofs("auto")
     else:

@@ -324,7 +324,11 @@ class Frame:
         return self
 
     def self_weight(self, density, gravity, bond_ids=None, case=DEFAULT_CASE):
-        """Weight of the bonds as a uniform global load q = ρ A g [N/m] (ρ [kg/m³], g [m/s²] a vector)."""
+        """Weight of the bonds as a uniform global load q = ρ A g [N/m].
+
+        ``density`` ρ [kg/m³] is a scalar or one value per bond of the frame; ``gravity`` g [m/s²]
+        a vector, e.g. (0, −9.81, 0) for a frame standing in the XY plane.
+        """
         ids = np.arange(self.n_bonds) if bond_ids is None else self._bond_ids(bond_ids)
         rho = one_value_per_item("density", density, self.n_bonds, "bond")[ids] if np.ndim(density) else \
             one_value_per_item("density", density, ids.size, "bond")

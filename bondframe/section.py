@@ -43,7 +43,9 @@ def resolve_shear_factor(shear_factor, poisson_ratio):
         )
     value = np.asarray(shear_factor, float)
     if np.any(~np.isfinite(value)) or np.any(value < 0):
-        raise ValueError(f"shear_factor must be finite and >= 0, got {shear_factor!r}")
+        bad = np.flatnonzero(np.ravel(~np.isfinite(value) | (value < 0)))
+        where = f" of bond {bad[0]}" if value.ndim else ""
+        raise ValueError(f"shear_factor{where} is {np.ravel(value)[bad[0]].item()}: it must be finite and >= 0")
     return value
 
 

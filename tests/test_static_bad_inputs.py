@@ -74,6 +74,7 @@ def test_bad_input_is_refused_naming_the_item(what, call, message):
 
 
 CONSTRUCTION = [
+    ("negative shear factor of one bond", dict(shear_factor=[10 / 9, -1.0]), "shear_factor of bond 1 is -1.0"),
     ("ragged node list", dict(nodes=[[0, 0, 0], [1, 0], [2, 0, 0]]), "node 1 has 2 coordinate(s) [1.0, 0.0]"),
     ("non-numeric coordinate", dict(nodes=[[0, 0, 0], [1, "x", 0], [2, 0, 0]]), "node 1 has coordinates"),
     ("negative radius", dict(radius=[0.1, -0.1]), "radius of bond 1 is -0.1: it must be finite and > 0"),
@@ -90,6 +91,13 @@ def test_bad_construction_is_refused_naming_the_item(what, kwargs, message):
         bf.Frame(**arguments)
     assert message in str(caught.value)
     assert "np.float64" not in str(caught.value) and "inhomogeneous" not in str(caught.value)
+
+
+def test_modal_mass_message_prints_plain_numbers():
+    from bondframe.modal import modal_analysis
+
+    with pytest.raises(ValueError, match=r"node 1 has mass -1.0 and rotary inertia 1.0: both must be > 0"):
+        modal_analysis(beam(), [1.0, -1.0, 1.0], 1.0)
 
 
 def test_empty_frame_says_so():
@@ -131,6 +139,13 @@ def test_conditioning_warns_whichever_solver_ran_and_estimates_the_system_itself
     # the direct estimate is of the 1-norm (≥ κ₂/n), the iterative one a lower bound of κ₂
     assert exact / 10 < result.condition_estimate < 10 * exact
     assert result.condition_estimate > 1e11
+
+
+def test_the_issue_case_iterative_solver_on_a_1e12_contrast_warns():
+    """Issue 10: 1.3 % error, residual 2e-2, condition estimate 1.0 and no warning."""
+    with pytest.warns(bf.ConditioningWarning, match="digits may be lost"):
+        result = contrast_beam(1e12).solve(solver="iterative")
+    assert result.condition_estimate * np.finfo(float).eps > 1e-3   # κ(S) ≳ 1e13, not κ(M⁻¹S) ≈ 1
 
 
 @pytest.mark.parametrize("solver", ["direct", "iterative"])

@@ -220,17 +220,19 @@ class IterativeSolver:
         low, high = self.extreme_ritz_values
         return float(high / low) if low > 0 else float("nan")
 
-    def condition_estimate(self, steps=3, seed=0):
+    def condition_estimate(self, steps=3, seed=0, inner_rtol=1e-3):
         """κ₂(S) ≈ λ_max/λ_min of the scaled system itself (not of M⁻¹S).
 
         λ_max from the Lanczos run of the setup (a lower bound), λ_min as the Rayleigh quotient
-        vᵀSv/vᵀv after ``steps`` inverse-iteration steps v ← S⁻¹v by PCG (an upper bound):
-        the ratio is a lower bound of κ₂(S), usually within a few per cent of it.
+        vᵀSv/vᵀv after ``steps`` inverse-iteration steps v ← S⁻¹v by PCG to ``inner_rtol``
+        (a Rayleigh quotient bounds λ_min from above for any v, so loose inner solves cost
+        digits of the estimate, never its direction): the ratio is a lower bound of κ₂(S).
         """
         free = self.free
         if free.size == 0:
             return 1.0
-        saved = self.iterations, self.extreme_ritz_values
+        saved = self.iterations, self.extreme_ritz_values, self.rtol
+        self.rtol = max(self.rtol, inner_rtol)
         v = np.zeros(self.size)
         v[free] = np.random.default_rng(seed).uniform(0.5, 1.5, free.size)
         try:
@@ -241,7 +243,7 @@ class IterativeSolver:
         except (RuntimeError, SingularStiffnessError):
             return float("inf")
         finally:
-            self.iterations, self.extreme_ritz_values = saved
+            self.iterations, self.extreme_ritz_values, self.rtol = saved
         low = float(v @ (self.matrix @ v) / (v @ v))
         high = float(getattr(self.matrix, "rho", largest_eigenvalue_estimate(self.matrix)))
         return high / low if low > 0 else float("inf")

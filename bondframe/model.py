@@ -474,6 +474,8 @@ class Frame:
         if cases is None:
             return defined or [DEFAULT_CASE]
         cases = [cases] if isinstance(cases, str) else list(cases)
+        if not cases:
+            raise ValueError(f"no load case given; defined: {', '.join(map(repr, defined)) or 'none'}")
         allowed = set(defined) | ({DEFAULT_CASE} if not defined else set())
         unknown = [c for c in cases if c not in allowed]
         if unknown:

@@ -52,6 +52,9 @@ BAD_INPUTS = [
      "unknown load case(s) 'L', 'W'; defined: 'D'"),
     ("unknown case in combine", lambda f: f.load(2, force=(0, -1, 0), case="D").combine({"D": 1.35, "Q": 1.5}),
      "unknown load case(s) 'Q'"),
+    ("empty case list", lambda f: f.load(2, force=(0, -1, 0), case="D").solve_cases([]),
+     "no load case given; defined: 'D'"),
+    ("empty combination", lambda f: f.load(2, force=(0, -1, 0), case="D").combine({}), "combine needs"),
     ("non-numeric factor", lambda f: f.load(2, force=(0, -1, 0), case="D").combine({"D": "1.35"}),
      "factor of load case 'D' in combination None is '1.35'"),
     ("solve() with only named cases", lambda f: f.load(2, force=(0, -1, 0), case="D").load(1, force=(1, 0, 0), case="W")
@@ -73,7 +76,13 @@ def test_bad_input_is_refused_naming_the_item(what, call, message):
     assert "np.float64" not in str(caught.value) and "array(" not in str(caught.value)
 
 
-CONSTRUCTION = [
+CONSTRUCTION = [   # with the SPEC 7 list: NaN coordinates, self/duplicate bonds, missing node, zero length, ν
+    ("NaN coordinate", dict(nodes=[[0, 0, 0], [1, np.nan, 0], [2, 0, 0]]), "node 1 has a non-finite coordinate"),
+    ("self bond", dict(bonds=[[0, 1], [2, 2]]), "bond 1 joins node 2 to itself"),
+    ("duplicate bond", dict(bonds=[[0, 1], [1, 0]]), "bonds 0 and 1 both join nodes [0, 1]"),
+    ("bond to a missing node", dict(bonds=[[0, 1], [1, 3]]), "bond 1 [1, 3] refers to a missing node"),
+    ("zero-length bond", dict(nodes=[[0, 0, 0], [1, 0, 0], [1, 0, 0]]), "bond 1 between nodes [1, 2] has zero length"),
+    ("Poisson ratio 0.5", dict(poisson_ratio=[0.3, 0.5]), "poisson_ratio of bond 1 is 0.5: it must lie in (-1, 0.5)"),
     ("negative shear factor of one bond", dict(shear_factor=[10 / 9, -1.0]), "shear_factor of bond 1 is -1.0"),
     ("ragged node list", dict(nodes=[[0, 0, 0], [1, 0], [2, 0, 0]]), "node 1 has 2 coordinate(s) [1.0, 0.0]"),
     ("non-numeric coordinate", dict(nodes=[[0, 0, 0], [1, "x", 0], [2, 0, 0]]), "node 1 has coordinates"),

@@ -625,7 +625,8 @@ class Frame:
                 ConditioningWarning, stacklevel=2)
         worst = int(np.argmax(residuals)) if residuals.size else 0
         if residuals.size and residuals[worst] > reachable:
-            message = (f"load case {cases[worst]!r}: relative residual ‖K u − f‖/‖f‖ = {residuals[worst]:.1e} "
+            message = (f"load case {cases[worst]!r}: relative residual ‖K u − f‖/‖f‖ = "
+                       f"{residuals[worst]:.1e} "
                        f"exceeds its tolerance {reachable:.1e} (rtol={rtol:g}, condition estimate "
                        f"{condition:.1e}) with the {linear.name} solver after {steps} refinement step(s); "
                        "try solver='direct', refinement=10, or a better-conditioned model")
@@ -734,8 +735,9 @@ class Frame:
         hinges = []
         for node in dict.fromkeys(int(e // k) for e in equations[:10]):
             for end, offset in ((0, 0), (1, 6)):
-                for bond in np.flatnonzero((self.bonds[:, end] == node) & self.releases[:, offset:offset + 6].any(axis=1)):
-                    hinges.append(f"bond {bond} {describe_released(np.flatnonzero(self.releases[bond, offset:offset + 6]) + offset)}")
+                at_end = self.releases[:, offset:offset + 6]
+                for bond in np.flatnonzero((self.bonds[:, end] == node) & at_end.any(axis=1)):
+                    hinges.append(f"bond {bond} {describe_released(np.flatnonzero(at_end[bond]) + offset)}")
         released = f"; end releases at these nodes: {'; '.join(hinges[:10])}" if hinges else ""
         return (f"mechanism: {error}; these DOFs {what}{detail}{released} "
                 "(check end releases, loose nodes and supports)")

@@ -134,3 +134,25 @@ def test_a_planar_frame_under_distributed_load_is_solved_with_three_dofs():
     frame = bf.Frame([[0, 0, 0], [0, 3, 0], [4, 3, 0]], [[0, 1], [1, 2]], R, E, NU).fix([0, 2], "all")
     frame.distributed_load(1, (0, -10e3, 0))
     assert "planar frame in XY" in frame.solve().active_dofs
+
+
+@pytest.mark.parametrize("shear_factor", [10 / 9, 0.0])
+def test_released_ends_under_member_loads_match_closed_forms(shear_factor):
+    """Releases condense the member loads too: one clamped bond with end hinges is a simply
+    supported beam, with one hinge a propped cantilever, M_A = −(qL²/8)/(1 + Φ/4)."""
+    L, q = 1.0, 10e3
+    alpha, beta, phi = s7.flexibilities(L, R, E, NU, shear_factor)
+
+    def beam(ends):
+        frame = bf.Frame([[0, 0, 0], [L, 0, 0]], [[0, 1]], R, E, NU, shear_factor).fix([0, 1], "all")
+        frame.release(0, ends, "rz").distributed_load(0, (0, -q, 0))
+        return frame.solve().diagrams(points=3)
+
+    simple = beam("both")
+    assert simple.moment_z[0, 1] == pytest.approx(q * L**2 / 8, rel=1e-12)
+    assert -simple.deflection[0, 1, 1] == pytest.approx(5 * q * L**4 / 384 * beta + alpha * q * L**2 / 8, rel=1e-12)
+    assert abs(simple.moment_z[0, 0]) < 1e-9 * q * L**2
+    propped = beam("b")
+    m_a = -(q * L**2 / 8) / (1 + phi / 4)
+    assert propped.moment_z[0, 0] == pytest.approx(m_a, rel=1e-12)
+    assert propped.shear_y[0, 0] == pytest.approx(-(q * L / 2 - m_a / L), rel=1e-12)

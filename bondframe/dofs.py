@@ -28,9 +28,12 @@ def parse_dofs(dofs):
                 raise ValueError(f"unknown DOF {item!r}: use a subset of {' '.join(DOF_NAMES)} or 'all'")
             out.add(DOF_NAMES.index(key))
         else:
-            index = int(item)
+            value = item.item() if isinstance(item, np.generic) else item
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value):
+                raise ValueError(f"DOF {value!r} is neither a name ({' '.join(DOF_NAMES)}) nor an integer index 0…5")
+            index = int(value)
             if not 0 <= index < 6:
-                raise ValueError(f"DOF index {item!r} out of range 0…5")
+                raise ValueError(f"DOF index {value} out of range 0…5")
             out.add(index)
     if not out:
         raise ValueError("no DOF given")

@@ -85,6 +85,8 @@ def bulk_properties(strain, stress_pa, radial_strain=None, fraction=0.4):
     stress = np.asarray(stress_pa, float)
     if strain.shape != stress.shape or strain.size < 3:
         raise ValueError("strain and stress must be equal-length records with at least 3 samples")
+    if not 0.0 < fraction <= 1.0:
+        raise ValueError(f"fraction of f_c' must lie in (0, 1], got {fraction!r}")
     peak = int(np.argmax(stress))
     f_c = float(stress[peak])
     if not f_c > 0:

@@ -158,3 +158,9 @@ def test_helpers_take_plain_lists():
     ring_positions, radii = decoy_specimen()
     np.testing.assert_array_equal(choose_radial_pairs(ring_positions.tolist(), radii.tolist()),
                                   choose_radial_pairs(ring_positions, radii))
+
+
+@pytest.mark.parametrize("fraction", [0.0, -0.4, 1.2, np.nan])
+def test_a_fraction_outside_zero_to_one_is_rejected_by_name(fraction):
+    with pytest.raises(ValueError, match="fraction"):
+        bulk_properties([0.0, 0.001, 0.002], [0.0, 1e6, 2e6], fraction=fraction)

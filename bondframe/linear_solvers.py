@@ -220,21 +220,24 @@ class IterativeSolver:
         low, high = self.extreme_ritz_values
         return float(high / low) if low > 0 else float("nan")
 
-    def condition_estimate(self, steps=3, seed=0, inner_rtol=1e-3):
+    def condition_estimate(self, start=None, steps=None, seed=0, inner_rtol=1e-3):
         """κ₂(S) ≈ λ_max/λ_min of the scaled system itself (not of M⁻¹S).
 
         λ_max from the Lanczos run of the setup (a lower bound), λ_min as the Rayleigh quotient
         vᵀSv/vᵀv after ``steps`` inverse-iteration steps v ← S⁻¹v by PCG to ``inner_rtol``
         (a Rayleigh quotient bounds λ_min from above for any v, so loose inner solves cost
         digits of the estimate, never its direction): the ratio is a lower bound of κ₂(S).
+        ``start`` (free DOFs) is a solution S⁻¹b already computed, i.e. one step done: then two
+        more steps are taken, else three from a seeded random vector.
         """
+        steps = (2 if start is not None else 3) if steps is None else int(steps)
         free = self.free
         if free.size == 0:
             return 1.0
         saved = self.iterations, self.extreme_ritz_values, self.rtol
         self.rtol = max(self.rtol, inner_rtol)
         v = np.zeros(self.size)
-        v[free] = np.random.default_rng(seed).uniform(0.5, 1.5, free.size)
+        v[free] = np.random.default_rng(seed).uniform(0.5, 1.5, free.size) if start is None else start
         try:
             with threadpool_limits(limits=BLAS_THREADS):
                 for _ in range(steps):

@@ -543,14 +543,11 @@ class Frame:
         except SingularStiffnessError as error:
             raise MechanismError(self._name_equations(error, free, active, "are not restrained")) from None
         seconds["factorisation"] = time.perf_counter() - start
-        start = time.perf_counter()
-        condition = linear.condition_estimate()
-        seconds["condition estimate"] = time.perf_counter() - start
         K_ff = sp.csr_matrix(K_ff)
         row_sums = np.add.reduceat(np.abs(K_ff.data), K_ff.indptr[:-1]) if K_ff.nnz else np.zeros(1)
         self._factorisation = dict(
             key=key, K_csr=K_csr, K_local=K_local, gamma=gamma, fixed=fixed, springs=springs, free=free,
-            constrained=constrained, K_ff=K_ff, K_fc=K_fc, scale=scale, linear=linear, condition=condition,
+            constrained=constrained, K_ff=K_ff, K_fc=K_fc, scale=scale, linear=linear, condition=None,
             matrix_norm=float(row_sums.max()) if K_ff.shape[0] else 0.0, seconds=seconds)  # ‖K_ff‖∞
         return self._factorisation
 
@@ -588,7 +585,7 @@ class Frame:
         seconds = dict(system["seconds"])
         K_csr, K_local, gamma = system["K_csr"], system["K_local"], system["gamma"]
         fixed, springs, free, constrained = (system[name] for name in ("fixed", "springs", "free", "constrained"))
-        K_ff, linear, scale, condition = system["K_ff"], system["linear"], system["scale"], system["condition"]
+        K_ff, linear, scale = system["K_ff"], system["linear"], system["scale"]
 
         actions = [self._case_actions(case, gamma) for case in cases]
         loads = np.stack([a[0][:, active].ravel() for a in actions], axis=1)
@@ -597,8 +594,18 @@ class Frame:
         rhs = loads[free] - system["K_fc"] @ prescribed[constrained]
 
         start = time.perf_counter()
-        solution = scale[:, None] * linear.solve(scale[:, None] * rhs)
+        scaled_solution = linear.solve(scale[:, None] * rhs)
+        solution = scale[:, None] * scaled_solution
         seconds["solve"] = time.perf_counter() - start
+        if system["condition"] is None:   # once per factorisation; PCG starts from the largest solution
+            start = time.perf_counter()
+            norms = np.linalg.norm(scaled_solution, axis=0) if scaled_solution.size else np.zeros(1)
+            first = scaled_solution[:, int(np.argmax(norms))] if norms.max(initial=0.0) > 0 else None
+            system["condition"] = linear.condition_estimate(start=first) if method_is_iterative(linear) else \
+                linear.condition_estimate()
+            system["seconds"]["condition estimate"] = time.perf_counter() - start
+        condition = system["condition"]
+        seconds["condition estimate"] = system["seconds"]["condition estimate"]
 
         def relative_residuals(x):
             r = np.linalg.norm(K_ff @ x - rhs, axis=0)
@@ -741,6 +748,10 @@ class Frame:
         released = f"; end releases at these nodes: {'; '.join(hinges[:10])}" if hinges else ""
         return (f"mechanism: {error}; these DOFs {what}{detail}{released} "
                 "(check end releases, loose nodes and supports)")
+
+
+def method_is_iterative(linear):
+    return isinstance(linear, IterativeSolver)
 
 
 def refine_in_extended_precision(matrix, rhs, solution, scale, linear, steps):

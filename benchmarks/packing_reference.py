@@ -22,7 +22,8 @@ from scipy.spatial import cKDTree
 from dynamics import packing as packing_module
 from dynamics.fabric import bond_statistics, create_bonds
 from dynamics.packing import Cylinder
-from dynamics.specimens import PRESETS, small
+from dynamics.scene import PRESETS, expected_particles, mould, preset
+from dynamics.packing import UniformRadii, pack
 
 
 def bulk_porosity(packing, margin):
@@ -65,12 +66,15 @@ def main(argv=None):
     args = parser.parse_args(argv)
 
     start = time.perf_counter()
-    small().pack(seed=0, removal_stages=2, max_rounds=50)  # compile the kernels (or load the cache)
+    small = preset("small")
+    pack(mould(small), UniformRadii(small.radius_min_m, small.radius_max_m), seed=0, removal_stages=2,
+         max_rounds=50)  # compile the kernels (or load the cache)
     compile_seconds = time.perf_counter() - start
-    specimen = PRESETS[args.specimen]()
+    p = preset(args.specimen, seed=args.seed)
     load_before = os.getloadavg()
     start = time.perf_counter()
-    packing = specimen.pack(seed=args.seed, progress=lambda info: print(json.dumps(info), file=sys.stderr))
+    packing = pack(mould(p), UniformRadii(p.radius_min_m, p.radius_max_m), seed=args.seed,
+                   progress=lambda info: print(json.dumps(info), file=sys.stderr))
     seconds = time.perf_counter() - start
     load_after = os.getloadavg()
     packing.save(args.output)
@@ -84,11 +88,11 @@ def main(argv=None):
         if eta == 1.2:
             fabric_at_1_2 = stats["fabric_eigenvalues"]
     result = {
-        "specimen": specimen.name,
+        "specimen": args.specimen,
         "container": packing_module.container_to_dict(packing.container),
         "seed": args.seed,
         **packing.stats,
-        "expected_particles_at_porosity_0.37": specimen.expected_particles(0.37),
+        "expected_particles_at_porosity_0.37": expected_particles(p, 0.37),
         "bonds_per_particle_mean": bonds_per_particle,
         "bond_fabric_eigenvalues_eta_1.2": fabric_at_1_2,
         "seconds": seconds,

@@ -1,9 +1,11 @@
-"""A bonded concrete specimen built from a packing and the SPEC 4.2 parameter set.
+"""The specimen vocabulary: scene parameters, presets, moulds, and the bonded specimen built from them.
 
-``SceneParameters`` holds every parameter of SPEC 4.2 with the reference values as
-defaults (SI units in the names); presets change a few of them (``PRESETS``); a scene
-file (JSON or TOML, flat ``key = value``, optional ``preset``) changes any of them and
-unknown keys are rejected by name. ``build_specimen`` turns a packing into a ``State``:
+One home for what a specimen is (SPEC 4.2, 4.5). ``SceneParameters`` holds every parameter
+of SPEC 4.2 with the reference values as defaults (SI units in the names); presets change a
+few of them (``PRESETS``, the only preset table); a scene file (JSON or TOML, flat
+``key = value``, optional ``preset``) changes any of them and unknown keys are rejected by
+name. ``mould`` is the specimen's geometry (the packing container), ``SPECIMEN_FOR_TEST``
+the shape each laboratory test needs. ``build_specimen`` turns a packing into a ``State``:
 
 - particles: m = ρ 4/3 π r³ (times ``mass_scaling``), I_p = 2/5 m r² (SPEC 2);
 - bonds: every pair with |P_B − P_A| ≤ η (r_A + r_B), r_b = λ min(r_A, r_B) (SPEC 3.6);
@@ -25,11 +27,14 @@ import numpy as np
 from .bonds import attach_bonds
 from .fabric import bond_statistics, create_bonds
 from .packing import Box, Cylinder, Packing, UniformRadii, pack
-from .specimens import REFERENCE_DISPERSION
 from .state import State
 from .strengths import bond_strengths
 
 SHAPES = ("cylinder", "prism", "disc")
+#: Radii of the reference specimen, uniform on [1.28, 3.02] mm (SPEC 4.2): r_av = 2.15 mm.
+REFERENCE_RADII = UniformRadii(1.28e-3, 3.02e-3)
+#: Dispersion factor d_f = (r_max − r_min)/r_av, kept by the coarse and fine variants (SPEC 4.2).
+REFERENCE_DISPERSION = 0.81
 
 
 @dataclass(frozen=True)
@@ -45,8 +50,8 @@ class SceneParameters:
     shape: str = "cylinder"
     diameter_m: float = 0.100
     height_m: float = 0.200
-    radius_min_m: float = 1.28e-3
-    radius_max_m: float = 3.02e-3
+    radius_min_m: float = REFERENCE_RADII.minimum
+    radius_max_m: float = REFERENCE_RADII.maximum
     density_kg_m3: float = 2700.0
     # bond fabric (SPEC 3.6)
     contact_radius_multiplier: float = 1.2          #: η
@@ -261,6 +266,11 @@ def mould(p: SceneParameters):
     if p.shape == "disc":
         return Cylinder(0.5 * p.diameter_m, p.height_m, "y")
     return Box((p.diameter_m, p.diameter_m, p.height_m))
+
+
+def expected_particles(p: SceneParameters, porosity=0.37) -> float:
+    """Particle count of the packed mould at a porosity n: N = (1 − n) V / E[(4/3) π r³]."""
+    return (1.0 - porosity) * mould(p).volume() / UniformRadii(p.radius_min_m, p.radius_max_m).mean_volume()
 
 
 def make_packing(p: SceneParameters, cache_path=None) -> Packing:

@@ -12,21 +12,21 @@ import sys
 from pathlib import Path
 
 from dynamics.fabric import bond_directions, bond_statistics, create_bonds, plot_rose_diagrams
-from dynamics.specimens import specimen
+from dynamics.scene import make_packing, preset
 
 
-def run(name="small", seed=0, contact_radius_multiplier=1.2, bond_radius_multiplier=1.0, out_dir="out",
-        **specimen_options):
-    """Pack the preset ``name`` (built with ``specimen_options``), create its bonds and write the
-    rose diagrams; returns a summary dict."""
-    packing = specimen(name, **specimen_options).pack(seed=seed)
+def run(name="small", seed=0, out_dir="out", **overrides):
+    """Pack the preset ``name`` (with ``overrides`` of its scene parameters), create its bonds
+    (η and λ of the scene) and write the rose diagrams; returns a summary dict."""
+    p = preset(name, seed=seed, **overrides)
+    packing = make_packing(p)
     bonds, bond_radii = create_bonds(packing.positions, packing.radii,
-                                     contact_radius_multiplier, bond_radius_multiplier)
+                                     p.contact_radius_multiplier, p.bond_radius_multiplier)
     stats = bond_statistics(packing.positions, bonds)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     roses = plot_rose_diagrams(bond_directions(packing.positions, bonds), out / f"{name}_roses.png",
-                               title=f"{name}: bond orientations, η = {contact_radius_multiplier}")
+                               title=f"{name}: bond orientations, η = {p.contact_radius_multiplier}")
     return {"packing": packing, "bonds": bonds, "bond_radii": bond_radii, "bond_stats": stats, "roses": roses}
 
 

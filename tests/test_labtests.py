@@ -310,3 +310,37 @@ def test_examples_run_on_small_specimens(tmp_path):
     rows = _example("impact").main(tmp_path / "i", speeds=(10.0,), seed=1, diameter_m=0.03, height_m=0.01,
                                    sphere_radius_m=0.005, duration_s=3e-5)
     assert rows[0]["broken_bonds"] > 0 and (tmp_path / "i" / "impact.png").exists()
+
+
+# ----------------------------------------------------------------------------- each command tests its shape
+@pytest.mark.parametrize("command, check", [
+    (["uniaxial", "--preset", "tiny"], "cylinder_z"),
+    (["cube", "--preset", "cube_small", "--set", "diameter_m=0.03", "--set", "height_m=0.03"], "cube"),
+    (["brazilian", "--preset", "disc_small", "--set", "diameter_m=0.03", "--set", "height_m=0.015"], "disc_y"),
+])
+def test_each_laboratory_command_tests_the_shape_it_names(command, check, tmp_path):
+    """The particles of the specimen each command actually ran fill the shape it names."""
+    from bondframe.cli import main
+
+    out = tmp_path / "run"
+    assert main(command + ["--seed", "1", "--out", str(out), "--no-progress", "--no-plots", "--serial",
+                           "--set", "max_strain=0.0002", "--set", f"strain_rate_per_s={RATE}"]) == 0
+    with np.load(out / "initial_fabric.npz") as data:
+        x = data["positions"]
+    p = parameters_from_mapping(json.loads((out / "run.json").read_text())["parameters"])
+    lower, upper = x.min(axis=0), x.max(axis=0)
+    extent, centre = upper - lower, 0.5 * (upper + lower)
+    r_max = p.radius_max_m
+    if check == "cube":            # three equal edges (centres reach to within a radius of each face)
+        assert np.all(np.abs(extent - p.height_m) < 2 * r_max)
+        assert np.ptp(extent) < r_max
+    else:
+        axis = 2 if check == "cylinder_z" else 1
+        across = [k for k in range(3) if k != axis]
+        radial = np.hypot(*(x[:, k] - centre[k] for k in across))
+        assert radial.max() <= 0.5 * p.diameter_m                       # inside the circle …
+        assert radial.max() > 0.5 * p.diameter_m - 2 * r_max             # … and filling it
+        assert abs(extent[axis] - p.height_m) < 2 * r_max                # the length along the axis
+        # round, not square: |Δa| + |Δb| ≤ √2 R inside a circle; a filled square reaches ≈ 2 (R − r)
+        corner = np.abs(x[:, across[0]] - centre[across[0]]) + np.abs(x[:, across[1]] - centre[across[1]])
+        assert corner.max() <= 0.5 * p.diameter_m * np.sqrt(2)

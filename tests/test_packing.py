@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from dynamics import specimens
+from dynamics.scene import REFERENCE_RADII, expected_particles, make_packing, mould, preset
 from dynamics.packing import Box, Cylinder, Packing, UniformRadii, pack, wall_overlaps
 
-RADII = specimens.REFERENCE_RADII
+RADII = REFERENCE_RADII
 TARGET = 0.02
 
 
@@ -27,7 +27,7 @@ def disc_packing():
 
 @pytest.fixture(scope="module")
 def small_packing():
-    return specimens.small().pack(seed=1)
+    return make_packing(preset("small", seed=1))
 
 
 def brute_force_pair_ratios(positions, radii):
@@ -154,7 +154,7 @@ def test_uniform_radii_mean_volume_and_from_mean():
         (lambda: pack(Cylinder(0.0025, 0.1), RADII), "container too small"),
         (lambda: pack(Box((0.02, 0.02, 0.02)), RADII, initial_porosity=1.2), "initial_porosity"),
         (lambda: pack(Box((0.02, 0.02, 0.02)), RADII, target_overlap_ratio=0.0), "target_overlap_ratio"),
-        (lambda: specimens.specimen("banana"), "banana"),
+        (lambda: preset("banana"), "banana"),
     ],
 )
 def test_bad_input_gives_a_clear_error(make, message):
@@ -163,19 +163,20 @@ def test_bad_input_gives_a_clear_error(make, message):
 
 
 def test_presets_match_the_specification():
-    reference = specimens.reference()
-    assert reference.container == Cylinder(0.05, 0.2)
+    reference = preset("reference")
+    assert mould(reference) == Cylinder(0.05, 0.2)
+    assert UniformRadii(reference.radius_min_m, reference.radius_max_m) == RADII
     # N = (1 − n) V / E[v] at n = 0.37: the ≈ 20,500 particles of SPEC 4.2
-    assert reference.expected_particles(0.37) == pytest.approx(20_500, rel=0.01)
-    for preset, mean, count in [(specimens.coarse(), 2.70e-3, 10_200), (specimens.fine(), 1.92e-3, 29_000)]:
-        r = preset.radii
-        assert (r.minimum + r.maximum) / 2 == pytest.approx(mean)
-        assert (r.maximum - r.minimum) / mean == pytest.approx(0.81)
-        assert preset.expected_particles(0.37) == pytest.approx(count, rel=0.02)
-    assert specimens.small().container == Cylinder(0.025, 0.1)
-    assert specimens.brazilian_disc().container == Cylinder(0.05, 0.05, axis="y")
-    assert specimens.cube().container == Box((0.1, 0.1, 0.1))
-    assert specimens.thin_slice().container.lengths == (0.1, 2 * 3.02e-3, 0.2)
+    assert expected_particles(reference, 0.37) == pytest.approx(20_500, rel=0.01)
+    for name, mean, count in [("coarse", 2.70e-3, 10_200), ("fine", 1.92e-3, 29_000)]:
+        p = preset(name)
+        assert (p.radius_min_m + p.radius_max_m) / 2 == pytest.approx(mean)
+        assert (p.radius_max_m - p.radius_min_m) / mean == pytest.approx(0.81)
+        assert mould(p) == Cylinder(0.05, 0.2)
+        assert expected_particles(p, 0.37) == pytest.approx(count, rel=0.02)
+    assert mould(preset("small")) == Cylinder(0.025, 0.1)
+    assert mould(preset("disc")) == Cylinder(0.05, 0.05, axis="y")
+    assert mould(preset("cube")) == Box((0.1, 0.1, 0.1))
 
 
 def test_example_packs_bonds_and_draws_roses(tmp_path):
@@ -183,8 +184,8 @@ def test_example_packs_bonds_and_draws_roses(tmp_path):
     spec = importlib.util.spec_from_file_location("packing_reference_example", path)
     example = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(example)
-    summary = example.run("thin_slice", seed=3, out_dir=tmp_path, width=0.04, height=0.04)
+    summary = example.run("cube_small", seed=3, out_dir=tmp_path, diameter_m=0.03, height_m=0.03)
     packing, bonds = summary["packing"], summary["bonds"]
-    assert packing.container == Box((0.04, 2 * RADII.maximum, 0.04))
+    assert packing.container == Box((0.03, 0.03, 0.03))
     assert summary["bond_stats"]["bonds_per_particle_mean"] == pytest.approx(2 * len(bonds) / len(packing.radii))
     assert summary["roses"].read_bytes()[:4] == b"\x89PNG"

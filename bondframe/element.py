@@ -85,8 +85,10 @@ def bond_frames(start, end):
     y_hat = np.cross(np.array([0.0, 0.0, 1.0]), x_hat)
     norm = np.linalg.norm(y_hat, axis=1, keepdims=True)
     vertical = norm[:, 0] < 1e-12
-    y_hat[vertical] = (0.0, 1.0, 0.0)
-    norm[vertical] = 1.0
+    # nearly vertical: Ŷ made ⟂ x̂ (x̂ may lean by up to 1e-12; exactly vertical bonds keep Ŷ itself)
+    along = x_hat[vertical, 1:2]
+    y_hat[vertical] = np.array([0.0, 1.0, 0.0]) - along * x_hat[vertical]
+    norm[vertical] = np.linalg.norm(y_hat[vertical], axis=1, keepdims=True)
     y_hat /= norm
     z_hat = np.cross(x_hat, y_hat)
     return np.stack([x_hat, y_hat, z_hat], axis=1)

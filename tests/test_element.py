@@ -86,6 +86,15 @@ def test_frames_are_right_handed_orthonormal_with_x_along_bond(direction):
     assert np.allclose(gamma[0], direction)
 
 
+def test_a_nearly_vertical_bond_gets_an_orthonormal_frame():
+    """x̂ = (0, 2e-14, 1)/|…| falls in the collinear branch; ŷ must still be ⟂ x̂ to round-off
+    (it was Ŷ itself, 2e-14 off; found by hypothesis)."""
+    direction = np.array([0.0, 1e-14, 0.5])
+    gamma = bond_frames(np.zeros(3), direction)[0]
+    assert np.abs(gamma @ gamma.T - np.eye(3)).max() < 1e-15
+    assert np.allclose(gamma[0], direction / np.linalg.norm(direction), atol=1e-16)
+
+
 def test_vertical_bonds_use_the_collinear_branch():
     for sign in (1.0, -1.0):
         gamma = bond_frames(np.zeros(3), [0, 0, sign])[0]

@@ -21,7 +21,7 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from .assembly import assemble_node_blocks
-from .dofs import PLANAR_DOFS
+from .dofs import DOF_NAMES, PLANAR_DOFS
 from .model import DEFAULT_CASE
 from .section import shear_parameter
 
@@ -96,18 +96,45 @@ def internal_forces_and_tangent(coordinates, q, bonds, lengths, axial, bending):
     return forces.ravel(), tangent
 
 
+def _refuse_unsupported_actions(frame, case):
+    """Member loads and non-zero settlements of ``case`` are not handled here: refuse them by name.
+
+    A prescribed DOF of another case stays a (zero) support in ``case``, which the solver handles.
+    """
+    record = frame.member_loads.get(case)
+    if record is not None:
+        distributed = np.flatnonzero(np.abs(record["distributed"]).sum(axis=(0, 2, 3)) > 0)
+        if distributed.size:
+            raise ValueError(f"load case {case!r} has distributed member loads (distributed_load / self_weight) "
+                             f"on bond(s) {distributed[:5].tolist()}{' …' if distributed.size > 5 else ''}: "
+                             "member loads are not supported by the corotational solver; model them as "
+                             "nodal loads on subdivided bonds")
+        if record["point_bonds"]:
+            bonds = np.unique(np.concatenate(record["point_bonds"]))
+            raise ValueError(f"load case {case!r} has point loads on bonds (point_load_on_bond) on bond(s) "
+                             f"{bonds[:5].tolist()}{' …' if bonds.size > 5 else ''}: member loads are not "
+                             "supported by the corotational solver; put a node there and load it")
+    settlement = frame.settlements.get(case)
+    if settlement is not None and np.any(settlement != 0):
+        node, dof = np.argwhere(settlement != 0)[0]
+        raise ValueError(f"load case {case!r} prescribes {DOF_NAMES[dof]} = {settlement[node, dof]:.6g} at node "
+                         f"{node} (a settlement): non-zero prescribed displacements are not supported by the "
+                         "corotational solver")
+
+
 def solve_corotational(frame, case=DEFAULT_CASE, increments=10, tolerance=1e-12, max_iterations=30):
     """Load ``case`` of a planar ``frame`` in ``increments`` equal steps with Newton–Raphson.
 
-    Supports are the frame's fixed in-plane DOFs (prescribed values must be zero); the
-    in-plane loads of the case are applied as dead (non-follower) loads. An increment has
+    Supports are the frame's fixed in-plane DOFs (a DOF prescribed in another case is a zero
+    support here); the in-plane nodal loads of the case are applied as dead (non-follower) loads.
+    Member loads (``distributed_load``, ``point_load_on_bond``, ``self_weight``) and non-zero
+    settlements of the case are refused with an error naming them. An increment has
     converged when ‖f_ext − f_int‖/‖f_ext‖ < ``tolerance`` or the Newton correction has
     fallen to round-off (1e-14 of the structure's size).
     """
     normal = _plane(frame)
     active = list(PLANAR_DOFS[normal])
-    if frame.prescribed[:, active].any():
-        raise ValueError("prescribed non-zero displacements are not supported by the corotational solver")
+    _refuse_unsupported_actions(frame, case)
     if frame.releases.any():
         raise ValueError("end releases are not supported by the corotational solver")
     axes = [i for i in range(3) if i != normal]

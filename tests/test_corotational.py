@@ -99,3 +99,43 @@ def test_bad_scenes_are_rejected():
     frame.load(2, force=(0, 0, 1.0))
     with pytest.raises(ValueError, match="no in-plane load"):
         co.solve_corotational(frame)
+
+
+def test_member_loads_are_refused_by_name():
+    """The corotational solver has no member loads: a case that has them is an error naming them."""
+    frame = cantilever(2)
+    frame.load(2, force=(0, -1.0, 0))
+    frame.distributed_load(1, (0, -5.0, 0))
+    with pytest.raises(ValueError, match=r"'default' has distributed member loads .* bond\(s\) \[1\]"):
+        co.solve_corotational(frame)
+    frame = cantilever(3)
+    frame.load(3, force=(0, -1.0, 0))
+    frame.point_load_on_bond([0, 2], 0.5, force=(0, -2.0, 0), case="live")
+    frame.load(3, force=(0, -1.0, 0), case="live")
+    co.solve_corotational(frame)          # the default case has no member loads: it solves
+    with pytest.raises(ValueError, match=r"'live' has point loads on bonds .* bond\(s\) \[0, 2\]"):
+        co.solve_corotational(frame, case="live")
+    frame = cantilever(2)
+    frame.self_weight(7800.0, (0, -9.81, 0), case="dead")
+    with pytest.raises(ValueError, match=r"'dead' has distributed member loads"):   # not 'unknown case'
+        co.solve_corotational(frame, case="dead")
+
+
+def test_settlements_are_refused_in_their_case_and_are_zero_supports_elsewhere():
+    """A settlement of the solved case is refused naming node and DOF; one prescribed in another case
+    is a zero support here, so the solve equals the frame with that DOF simply fixed."""
+    frame = cantilever(4).prescribe(4, "uy", -1e-3, case="S")
+    frame.load(2, force=(0, -50.0, 0))
+    frame.load(2, force=(0, -50.0, 0), case="S")
+    with pytest.raises(ValueError, match=r"'S' prescribes uy = -0.001 at node 4"):
+        co.solve_corotational(frame, case="S")
+    propped = cantilever(4).fix(4, "uy")
+    propped.load(2, force=(0, -50.0, 0))
+    u = co.solve_corotational(frame, increments=2).displacements
+    expected = co.solve_corotational(propped, increments=2).displacements
+    np.testing.assert_allclose(u, expected, rtol=1e-12, atol=1e-15)
+    assert u[4, 1] == 0.0 and u[2, 1] < 0
+    frame = cantilever(2).prescribe(2, "rz", 0.01)
+    frame.load(1, force=(0, 1.0, 0))
+    with pytest.raises(ValueError, match=r"'default' prescribes rz = 0.01 at node 2"):
+        co.solve_corotational(frame)

@@ -57,7 +57,8 @@ DEFAULT_TESTS = {
     "dynamics/bonds.py": ["tests/test_dynamics_core.py", "tests/test_mutation_gaps_bonds.py"],
     "dynamics/strengths.py": ["tests/test_dynamics_core.py", "tests/test_mutation_gaps_strengths.py"],
     "dynamics/measurements.py": ["tests/test_measurements.py", "tests/test_mutation_gaps_measurements.py"],
-    "bondframe/element.py": ["tests/test_element.py", "tests/test_frame.py", "tests/test_mutation_gaps_element.py"],
+    "bondframe/element.py": ["tests/test_element.py", "tests/test_frame.py", "tests/test_static_local_axes.py",
+                             "tests/test_mutation_gaps_element.py"],
 }
 #: the "failure lines" of bonds.py: the criteria, their constants and the break bookkeeping
 DEFAULT_FUNCTIONS = {
@@ -358,6 +359,33 @@ def _first_failure(output):
     return lines[-1][:200] if lines else ""
 
 
+def _score(report, equivalent):
+    """Fill in the counts, the survivors and the score over the mutants not judged equivalent."""
+    results = report.pop("mutants")
+    for r in results:
+        r["equivalent"] = equivalent.get(r["key"])
+    survived = [r for r in results if r["status"] == "survived"]
+    judged = [r for r in survived if r["equivalent"]]
+    killed = len(results) - len(survived)
+    non_equivalent = len(results) - len(judged)
+    report.update(killed=killed, timeouts=sum(r["status"] == "timeout" for r in results), survived=len(survived),
+                  survived_equivalent=len(judged),
+                  score_non_equivalent=round(killed / non_equivalent, 4) if non_equivalent else None,
+                  survivors=[{k: r[k] for k in ("key", "line", "operator", "original", "mutated", "equivalent")}
+                             for r in survived],
+                  mutants=results)
+    return report
+
+
+def rescore(path: Path):
+    equivalent = json.loads(EQUIVALENT_FILE.read_text()) if EQUIVALENT_FILE.is_file() else {}
+    report = _score(json.loads(path.read_text()), equivalent)
+    path.write_text(json.dumps(report, indent=1, ensure_ascii=False) + "\n")
+    print(f"{report['module']}: {report['sample_size']} run, {report['survived']} survived, "
+          f"{report['survived_equivalent']} of them equivalent, score {report['score_non_equivalent']}")
+    return 0
+
+
 def machine():
     return {"node": platform.node(), "platform": platform.platform(), "processor": platform.processor(),
             "cpu_count": os.cpu_count(), "python": platform.python_version()}
@@ -384,7 +412,11 @@ def main(argv=None):
     parser.add_argument("--output", help="write the JSON here too")
     parser.add_argument("--list", action="store_true", help="print the sampled mutants and stop")
     parser.add_argument("--keep", action="store_true", help="keep the temporary copies (for debugging)")
+    parser.add_argument("--rescore", action="store_true",
+                        help="re-read the JSON named by --output, apply mutation_equivalent.json, rewrite it")
     args = parser.parse_args(argv)
+    if args.rescore:
+        return rescore(Path(args.output))
 
     module = args.module
     path = ROOT / module
@@ -443,10 +475,6 @@ def main(argv=None):
         if not args.keep:
             shutil.rmtree(work, ignore_errors=True)
 
-    survived = [r for r in results if r["status"] == "survived"]
-    judged = [r for r in survived if r["equivalent"]]
-    killed = len(results) - len(survived)
-    non_equivalent = len(results) - len(judged)
     commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
     dirty = bool(subprocess.run(["git", "status", "--porcelain", "--", module], cwd=ROOT, capture_output=True,
                                 text=True).stdout.strip())
@@ -454,14 +482,9 @@ def main(argv=None):
         "machine": machine(), "module": module, "commit": commit, "module_uncommitted_changes": dirty,
         "functions": functions, "lines": args.lines, "tests": tests, "seed": args.seed,
         "population": len(population), "sample_size": len(results), "timeout_s": round(timeout, 1),
-        "unmutated_seconds": round(baseline, 1), "killed": killed,
-        "timeouts": sum(r["status"] == "timeout" for r in results), "survived": len(survived),
-        "survived_equivalent": len(judged),
-        "score_non_equivalent": round(killed / non_equivalent, 4) if non_equivalent else None,
-        "survivors": [{k: r[k] for k in ("key", "line", "operator", "original", "mutated", "equivalent")}
-                      for r in survived],
-        "mutants": results,
+        "unmutated_seconds": round(baseline, 1), "mutants": results,
     }
+    _score(report, equivalent)
     text = json.dumps(report, indent=1, ensure_ascii=False)
     print(text)
     if args.output:

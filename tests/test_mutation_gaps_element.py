@@ -28,3 +28,28 @@ def test_default_shear_factor_is_ten_ninths(radius, length):
     euler = circular_bond_stiffness(length, radius, E, NU, shear_factor=0.0)[0]
     assert euler[1, 1] == pytest.approx(12 * E * inertia / length**3, rel=1e-12)
     assert euler[1, 1] > circular_bond_stiffness(length, radius, E, NU)[0][1, 1] * (1 + 0.5 * phi)
+
+
+@pytest.mark.parametrize("larger_end", ["alpha", "beta"])
+def test_bond_stresses_take_the_larger_end_moment_and_add_shear_and_torsion(larger_end):
+    """SPEC 1: σ_T = F_βx/A + r max_i |M_i|/I, σ_C = −(F_βx/A − r max_i |M_i|/I),
+    τ = |M_αx| r/(2I) + 4 |V|/(3A), with unequal end moments (a bond carrying shear)."""
+    from bondframe.element import bond_stresses
+    from bondframe.section import circular_section
+
+    r = 0.01
+    area, inertia, _ = circular_section(r)
+    f = np.zeros(12)
+    f[1], f[2] = 30.0, -40.0                          # shear force V = 50 N at α
+    f[3], f[9] = -6.0, 6.0                            # torsion 6 N m
+    f[6] = 2e3                                        # F_βx: 2 kN tension
+    small, large = np.array([3.0, -4.0]), np.array([-12.0, 5.0])      # |M| = 5 and 13 N m
+    f[4:6], f[10:12] = (large, small) if larger_end == "alpha" else (small, large)
+    s = bond_stresses(f[None], r)
+    bending = r * 13.0 / inertia
+    assert s.tensile[0] == pytest.approx(2e3 / area + bending, rel=1e-12)
+    assert s.compressive[0] == pytest.approx(-(2e3 / area - bending), rel=1e-12)
+    assert s.shear[0] == pytest.approx(6.0 * r / (2 * inertia) + 4 * 50.0 / (3 * area), rel=1e-12)
+    # the section may be given instead of derived from r: doubling A and I halves each stress part
+    twice = bond_stresses(f[None], r, area=2 * area, second_moment=2 * inertia)
+    np.testing.assert_allclose([twice.tensile[0], twice.shear[0]], [s.tensile[0] / 2, s.shear[0] / 2], rtol=1e-12)

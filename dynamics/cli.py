@@ -18,6 +18,7 @@ from pathlib import Path
 
 from .interrupts import RunInterrupted
 from .scene import PRESETS, check_specimen_for, load_scene_file, parameters_from_mapping, preset
+from .studies.cli import add_commands as add_study_commands
 from .timestep import TimeStepError
 
 #: Exit status of a run ended by a signal (128 + the signal number, as shells report it).
@@ -87,6 +88,7 @@ def add_commands(subparsers):
     parser.add_argument("--sphere-radius", type=_number(float, 0.0), default=0.010, help="steel sphere radius [m]")
     parser.add_argument("--duration", type=_number(float, 0.0), default=None, help="simulated time per impact [s]")
     parser.set_defaults(handler=impact_command, test="impact")
+    add_study_commands(subparsers)  # bondframe sweep, bondframe calibrate (dynamics/studies)
 
 
 def _platen_options(parser):

@@ -164,3 +164,10 @@ def test_helpers_take_plain_lists():
 def test_a_fraction_outside_zero_to_one_is_rejected_by_name(fraction):
     with pytest.raises(ValueError, match="fraction"):
         bulk_properties([0.0, 0.001, 0.002], [0.0, 1e6, 2e6], fraction=fraction)
+
+
+def test_a_record_in_small_units_is_measured():
+    # any positive peak is a compressive strength, whatever the unit (here 0.5 Pa)
+    props = bulk_properties([0.0, 1.0, 2.0, 3.0], [0.0, 0.25, 0.5, 0.3])
+    assert props.compressive_strength_pa == 0.5 and props.peak_index == 2
+    assert props.secant_modulus_pa == pytest.approx(0.2 / 0.8, rel=1e-12)

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kirchhoff import EDGE_CONDITIONS
+from .kirchhoff import EDGE_NAMES, resolve_edges
 from .model import Frame
 from .section import circular_section
 
@@ -89,6 +89,17 @@ class PlateGrid:
     bond_kind: np.ndarray   #: (m,) "axis", "edge" (axis bond on the boundary) or "diagonal"
     grid: str
     edge_bonds: str
+    edges: dict = None      #: per-edge supports once ``support_edges`` has run
+
+    def node_at(self, x, y):
+        """The node at (x, y) [m]; a point off the grid is an error naming it."""
+        index = np.array([x, y], float) / self.spacing
+        if np.any(np.abs(index - np.round(index)) > 1e-9 * max(self.cells)):
+            raise ValueError(f"point ({x}, {y}) is not a grid node (spacing {self.spacing} m)")
+        hit = np.flatnonzero((self.grid_index == np.round(index).astype(int)).all(axis=1))
+        if hit.size == 0:
+            raise ValueError(f"point ({x}, {y}) is outside the {self.width} × {self.height} plate")
+        return int(hit[0])
 
     @property
     def centre_node(self):
@@ -181,26 +192,40 @@ def beam_grid_plate(width, height, cells, thickness, youngs_modulus, poisson_rat
                      cells=(ea, eb), grid_index=grid_index, bond_kind=kind, grid=grid, edge_bonds=edge_bonds)
 
 
-def support_edges(plate, edges):
-    """Support all four edges: ``"clamped"`` (six DOFs fixed) or ``"simply supported"``.
+#: DOFs a supported edge fixes: clamped all six; simply supported all but the rotation about the
+#: edge line (ry on x0/x1, the lines along Y; rx on y0/y1, the lines along X); free none.
+EDGE_SUPPORT_DOFS = {
+    "clamped": {"x0": "all", "x1": "all", "y0": "all", "y1": "all"},
+    "simply_supported": {"x0": "ux uy uz rx rz", "x1": "ux uy uz rx rz",
+                         "y0": "ux uy uz ry rz", "y1": "ux uy uz ry rz"},
+}
 
-    Simply supported: every DOF fixed except the rotation about the edge line (rx on edges
-    along X, ry on edges along Y); corners fix all six (SPEC S5).
-    """
-    if edges not in EDGE_CONDITIONS:
-        raise ValueError(f"edges must be one of {EDGE_CONDITIONS}, got {edges!r}")
-    frame, (ea, eb) = plate.frame, plate.cells
+
+def edge_nodes(plate, name):
+    """Node ids on edge ``name``: ``x0`` (x = 0), ``x1`` (x = a), ``y0`` (y = 0), ``y1`` (y = b), corners included."""
     i, j = plate.grid_index.T
-    boundary = plate.boundary_nodes()
-    if edges == "clamped":
-        frame.fix(boundary, "all")
-        return plate
-    along_x = np.flatnonzero(((j == 0) | (j == eb)) & (i > 0) & (i < ea))
-    along_y = np.flatnonzero(((i == 0) | (i == ea)) & (j > 0) & (j < eb))
-    corners = np.flatnonzero(((i == 0) | (i == ea)) & ((j == 0) | (j == eb)))
-    frame.fix(along_x, "ux uy uz ry rz")
-    frame.fix(along_y, "ux uy uz rx rz")
-    frame.fix(corners, "all")
+    ea, eb = plate.cells
+    on = {"x0": i == 0, "x1": i == ea, "y0": j == 0, "y1": j == eb}.get(name)
+    if on is None:
+        raise ValueError(f"unknown plate edge {name!r}: edges are {EDGE_NAMES}")
+    return np.flatnonzero(on)
+
+
+def support_edges(plate, edges):
+    """Support the plate edges: all four alike (``"clamped"`` or ``"simply supported"``) or per edge.
+
+    Per edge: ``{"x0": kind, "x1": kind, "y0": kind, "y1": kind}`` (x0: x = 0, x1: x = a,
+    y0: y = 0, y1: y = b), kinds ``"clamped"`` (six DOFs fixed), ``"simply_supported"`` (every
+    DOF fixed except the rotation about the edge line: ry on x0/x1, rx on y0/y1) or ``"free"``
+    (nothing fixed). A node on two edges gets both edges' supports, so a corner of two supported
+    edges fixes all six (SPEC S5) and a corner of a supported and a free edge keeps the supported
+    edge's. An unknown or missing edge name, or an unknown kind, is an error naming it.
+    """
+    supports = resolve_edges(edges)
+    for name, kind in supports.items():
+        if kind != "free":
+            plate.frame.fix(edge_nodes(plate, name), EDGE_SUPPORT_DOFS[kind][name])
+    plate.edges = supports
     return plate
 
 

@@ -199,13 +199,15 @@ def test_plate_rigidity():
 
 
 def test_quick_family_passes(tmp_path):
-    from bondframe.verify.plates import run
+    from bondframe.verify.plates import MIXED_CASES, run
 
     report = run(tmp_path, quick=True)
     assert report.passed
     assert all(path.exists() for path in report.figures)
     checked = [row for row in report.rows if row.tolerance is not None and row.quantity.startswith("calibrated 32×32")]
-    assert len(checked) == 10
+    assert len(checked) == 10 + len(MIXED_CASES)    # δ and δ vs α of the five uniform-edge cases; δ of the mixed
+    levy = [row for row in report.rows if row.quantity.startswith("Morley limit vs Lévy")]
+    assert len(levy) == len(MIXED_CASES) and all(row.tolerance is not None for row in levy)
 
 
 def test_example_runs_and_is_within_one_percent(tmp_path):

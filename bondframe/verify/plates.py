@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..kirchhoff import (isotropic_rigidities, navier_centre_deflection, plate_rigidity, richardson,
-                         solve_morley_plate)
+from ..kirchhoff import (describe_edges, isotropic_rigidities, levy_deflection, navier_centre_deflection,
+                         plate_rigidity, richardson, solve_morley_plate)
 from ..plates import beam_grid_plate, lattice_rigidities, load_plate, support_edges
 from .plotting import pyplot, save_figure
 from .rows import FamilyReport, Row, stopwatch
@@ -32,6 +32,23 @@ CASES = {
     "SS square, central P": ("simply supported", "point", 1.0, 0.01160),
     "SS square, uniform q": ("simply supported", "uniform", 1.0, 0.00406),
     "SS rectangle 1.5:1, uniform q": ("simply supported", "uniform", 1.5, 0.00772),
+}
+SS, CLAMPED, FREE = "simply_supported", "clamped", "free"
+#: Mixed and free edges (x0: x = 0, x1: x = a, y0: y = 0, y1: y = b), all with x0 and x1 simply
+#: supported so that Lévy's series is the closed form.  name: (edges, load, b/a, probe (x/a, y/a), probe name)
+MIXED_CASES = {
+    "SS x0 x1, clamped y0 y1, uniform q": ({"x0": SS, "x1": SS, "y0": CLAMPED, "y1": CLAMPED}, "uniform", 1.0,
+                                           (0.5, 0.5), "centre"),
+    "SS x0 x1, clamped y0 y1, central P": ({"x0": SS, "x1": SS, "y0": CLAMPED, "y1": CLAMPED}, "point", 1.0,
+                                           (0.5, 0.5), "centre"),
+    "clamped y1, SS others, uniform q": ({"x0": SS, "x1": SS, "y0": SS, "y1": CLAMPED}, "uniform", 1.0,
+                                         (0.5, 0.5), "centre"),
+    "clamped y1, SS others, central P": ({"x0": SS, "x1": SS, "y0": SS, "y1": CLAMPED}, "point", 1.0,
+                                         (0.5, 0.5), "centre"),
+    "free y1, SS others, uniform q": ({"x0": SS, "x1": SS, "y0": SS, "y1": FREE}, "uniform", 1.0,
+                                      (0.5, 1.0), "free-edge middle"),
+    "free y1, SS others, central P": ({"x0": SS, "x1": SS, "y0": SS, "y1": FREE}, "point", 1.0,
+                                      (0.5, 0.5), "centre"),
 }
 GRID_CELLS = {True: (8, 16, 32), False: (4, 8, 16, 32, 64)}
 MORLEY_REFINEMENTS = {True: (1, 2, 3, 4), False: (1, 2, 3, 4, 5, 6)}   #: 4 … 32 or 4 … 128 divisions
@@ -51,8 +68,11 @@ def tabulated_deflection(alpha, load, shorter_side, rigidity):
     return alpha * magnitude(load) * shorter_side ** (2 if load == "point" else 4) / rigidity
 
 
-def solve_grid(cells, edges, load, aspect, grid="plain", edge_bonds="half"):
-    """Build, support, load and solve one beam grid → (plate, result, centre deflection [m], seconds)."""
+def solve_grid(cells, edges, load, aspect, grid="plain", edge_bonds="half", probe=None):
+    """Build, support, load and solve one beam grid → (plate, result, deflection [m], seconds).
+
+    The deflection is at the centre, or at ``probe`` = (x/a, y/a) (a grid node).
+    """
     with stopwatch() as elapsed:
         a = INPUTS["width"]
         plate = beam_grid_plate(a, aspect * a, cells, INPUTS["thickness"], INPUTS["youngs_modulus"],
@@ -60,28 +80,33 @@ def solve_grid(cells, edges, load, aspect, grid="plain", edge_bonds="half"):
         support_edges(plate, edges)
         load_plate(plate, load, magnitude(load))
         result = plate.frame.solve(rtol=1e-6)
-        deflection = float(result.displacements[plate.centre_node, 2])
+        node = plate.centre_node if probe is None else plate.node_at(probe[0] * a, probe[1] * a)
+        deflection = float(result.displacements[node, 2])
     return plate, result, deflection, elapsed()
 
 
-def morley_series(edges, load, aspect, rigidities, refinements):
-    """Morley centre deflections over refinements → (list of (cells, w, seconds), Extrapolation)."""
+def morley_series(edges, load, aspect, rigidities, refinements, probe=None):
+    """Morley deflections (centre, or ``probe`` = (x/a, y/a)) over refinements → (list of (cells, w, seconds),
+    Extrapolation)."""
     a = INPUTS["width"]
     runs = []
     for k in refinements:
         solution = solve_morley_plate(a, aspect * a, rigidities, edges, load, magnitude(load), k)
-        runs.append((solution.cells, solution.centre_deflection, solution.seconds))
+        w = solution.centre_deflection if probe is None else solution.deflection_at(probe[0] * a, probe[1] * a)
+        runs.append((solution.cells, w, solution.seconds))
     return runs, richardson([w for _, w, _ in runs])
 
 
 def run(output_dir, quick=False):
-    """All five S5 cases: plain and calibrated grids, Morley convergence; figures into ``output_dir``."""
+    """The S5 cases (five with all edges alike, six mixed / free-edge ones): plain and calibrated grids,
+    Morley convergence; figures into ``output_dir``."""
     nu = INPUTS["poisson_ratio"]
     D = float(plate_rigidity(INPUTS["youngs_modulus"], INPUTS["thickness"], nu))
     a = INPUTS["width"]
     report = FamilyReport(
         name="S5", title="Thin plates as beam grids (plain and calibrated) against Kirchhoff",
         reference="Timoshenko & Woinowsky-Krieger α tables; Navier series (simply supported); "
+                  "Lévy series (x0, x1 simply supported; mixed and free edges); "
                   "scikit-fem Morley, Richardson-extrapolated",
         inputs={"a [m]": a, "t [m]": INPUTS["thickness"], "E [Pa]": INPUTS["youngs_modulus"], "nu": nu,
                 "D [N m]": D, "P [N]": POINT_LOAD, "q [Pa]": PRESSURE, "f_s": 10.0 / 9.0,
@@ -147,6 +172,7 @@ def run(output_dir, quick=False):
                         name, f"plain {cells}×{cells} vs own plate", w, own_limit,
                         seconds, OWN_CONTINUUM_TOLERANCE if cells >= 32 else None, "m", own_source,
                         "the plain grid's limit is this plate, not Kirchhoff's", cells))
+    mixed_cases(report, series, quick, D, plain_limit)
     report.remarks += [
         "The plain grid stores ½D[κxx² + κyy² + 2κxy²/(1+ν)]: no Poisson coupling, "
         "twist 1/(1−ν²) too stiff. "
@@ -175,11 +201,68 @@ def run(output_dir, quick=False):
     return report
 
 
+def mixed_cases(report, series, quick, D, plain_limit):
+    """Rows of the mixed clamped / simply supported and free-edge plates, against Lévy's series.
+
+    Per case: the Morley limit against Lévy (tolerance: the extrapolation's own spread), the Morley
+    refinements, the plain and calibrated grids (calibrated 32×32 checked at ``GRID_TOLERANCE``) and
+    the plain grid against the Morley limit of its own orthotropic plate.
+    """
+    nu, a = INPUTS["poisson_ratio"], INPUTS["width"]
+    for name, (edges, load, aspect, probe, where) in MIXED_CASES.items():
+        with stopwatch() as elapsed:
+            levy = levy_deflection(a, aspect * a, D, nu, edges, load, magnitude(load), probe[0] * a, probe[1] * a)
+        levy_seconds = elapsed()
+        levy_alpha = levy * D / (magnitude(load) * a ** (2 if load == "point" else 4))
+        levy_source = f"Lévy series, w at the {where} (α = {levy_alpha:.6f})"
+        supports = describe_edges(edges)
+        runs, extrapolated = morley_series(edges, load, aspect, isotropic_rigidities(D, nu),
+                                           MORLEY_REFINEMENTS[quick], probe)
+        morley_source = (f"Morley {runs[-1][0]}×{runs[-1][0]} Richardson (p = {extrapolated.rate:.2f}, finest "
+                         f"solve error {extrapolated.error_estimate:.1e}, spread {extrapolated.spread:.1e})")
+        report.rows.append(Row(name, f"Morley limit vs Lévy ({where})", extrapolated.value, levy,
+                               sum(s for _, _, s in runs) + levy_seconds, max(extrapolated.spread, 1e-6), "m",
+                               levy_source, f"{supports}; {morley_source}; tolerance = the extrapolation's spread"))
+        series[(name, "Morley")] = []
+        for cells, w, seconds in runs:
+            row = Row(name, f"Morley {cells}×{cells} δ ({where})", w, levy, seconds, None, "m", levy_source,
+                      "mesh divisions per side", cells)
+            report.rows.append(row)
+            series[(name, "Morley")].append(row)
+        _, own = morley_series(edges, load, aspect, plain_limit, MORLEY_REFINEMENTS[quick], probe)
+        own_source = (f"Morley, D12 = 0, D66 = D/(2(1+ν)), Richardson (finest solve error "
+                      f"{own.error_estimate:.1e}, spread {own.spread:.1e})")
+        for label, (grid, edge_bonds) in GRIDS.items():
+            if edge_bonds == "full" and quick:
+                continue
+            series[(name, label)] = []
+            for cells in GRID_CELLS[quick]:
+                _, result, w, seconds = solve_grid(cells, edges, load, aspect, grid, edge_bonds, probe)
+                improved_32 = grid == "calibrated" and edge_bonds == "half" and cells == 32
+                remark = f"{supports}; {result.active_dofs}"
+                if grid == "plain":
+                    remark += "; plain grid lacks Poisson/twist coupling (reported, not checked)"
+                row = Row(name, f"{label} {cells}×{cells} δ ({where})", w, levy, seconds,
+                          GRID_TOLERANCE if improved_32 else None, "m", levy_source, remark, cells)
+                report.rows.append(row)
+                series[(name, label)].append(row)
+                if label == "plain":
+                    report.rows.append(Row(
+                        name, f"plain {cells}×{cells} vs own plate ({where})", w, own.value, seconds,
+                        OWN_CONTINUUM_TOLERANCE if cells >= 32 else None, "m", own_source,
+                        "the plain grid's limit is this plate, not Kirchhoff's", cells))
+    report.remarks.append(
+        "Mixed and free edges: edges named x0 (x = 0), x1 (x = a), y0 (y = 0), y1 (y = b); x0 and x1 simply "
+        "supported in every mixed case so Lévy's single series is the closed form (T&WK §29–§47). A free edge "
+        "has no essential condition in Morley (M_n = V_n = 0 are natural) and no support in the grid.")
+
+
 def plot_panels(series, x, path):
     """One panel per case: |relative error| against cells (``x="size"``) or seconds (``x="seconds"``)."""
     plt = pyplot()
     cases = list(dict.fromkeys(case for case, _ in series))
-    figure, axes = plt.subplots(2, 3, figsize=(13, 7.5))
+    rows = -(-(len(cases) + 1) // 3)     # one panel per case and one for the legend
+    figure, axes = plt.subplots(rows, 3, figsize=(13, 3.75 * rows))
     labels = list(dict.fromkeys(label for _, label in series))
     colours = {label: f"C{i}" for i, label in enumerate(labels)}
     for panel, case in zip(axes.ravel(), cases):
@@ -194,7 +277,9 @@ def plot_panels(series, x, path):
         panel.set_xlabel("cells (mesh divisions) per side" if x == "size" else "wall time [s]")
         panel.set_ylabel("|relative error| vs best reference")
         panel.grid(True, which="both", alpha=0.3)
-    legend = axes.ravel()[-1]
+    for spare in axes.ravel()[len(cases) + 1:]:
+        spare.axis("off")
+    legend = axes.ravel()[len(cases)]
     for label in labels:
         legend.plot([], [], "s--" if "Morley" in label else "o-", color=colours[label], label=label)
     legend.plot([], [], ":", color="grey", label=f"{GRID_TOLERANCE:.0%} target")

@@ -66,18 +66,19 @@ def _scaled_system(frame, mass, rotary_inertia, supported, dofs):
     return S, scale, free, active, description
 
 
-def highest_angular_frequency(frame, mass, rotary_inertia, supported=False, dofs="3d"):
-    """ω_max [rad/s] of the lumped-mass network (free particles by default, as in the DEM)."""
+def highest_angular_frequency(frame, mass, rotary_inertia, supported=False, dofs="3d", tolerance=1e-10):
+    """ω_max [rad/s] of the lumped-mass network (free particles by default, as in the DEM);
+    ``tolerance``: relative accuracy of the Lanczos eigenvalue (large networks)."""
     S, *_ = _scaled_system(frame, mass, rotary_inertia, supported, dofs)
     if S.shape[0] <= DENSE_LIMIT:
         return float(np.sqrt(max(scipy.linalg.eigvalsh(S.toarray())[-1], 0.0)))
-    value = spla.eigsh(S, k=1, which="LA", return_eigenvectors=False, tol=1e-10)[0]
+    value = spla.eigsh(S, k=1, which="LA", return_eigenvectors=False, tol=tolerance)[0]
     return float(np.sqrt(value))
 
 
-def critical_time_step(frame, mass, rotary_inertia, supported=False):
+def critical_time_step(frame, mass, rotary_inertia, supported=False, tolerance=1e-10):
     """Exact explicit stability limit Δt_crit = 2/ω_max [s] (SPEC 2, 3.2)."""
-    return 2.0 / highest_angular_frequency(frame, mass, rotary_inertia, supported=supported)
+    return 2.0 / highest_angular_frequency(frame, mass, rotary_inertia, supported=supported, tolerance=tolerance)
 
 
 def modal_analysis(frame, mass, rotary_inertia, n_modes=6, supported=True, dofs="3d"):

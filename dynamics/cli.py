@@ -156,7 +156,7 @@ def check_output_folder(path) -> Path:
 
 def _check_options(args, parameters):
     """Options that depend on the scene (the platen travel of one step, the strain limit)."""
-    per_step = parameters.strain_rate_per_s * parameters.time_step_s
+    per_step = parameters.strain_rate_per_s * (parameters.time_step_s if parameters.time_step_s != "auto" else 0.0)
     if getattr(args, "strain_per_sample", None) is not None and args.strain_per_sample < per_step:
         raise ValueError(f"--strain-per-sample {args.strain_per_sample:g} is less than the platen travel of one "
                          f"step, ε̇ Δt = {per_step:g}; give at least that")
@@ -248,7 +248,8 @@ def _run_platen(args):
 def format_summary(summary) -> str:
     """A few lines of the main results."""
     lines = [f"  f_c′ = {summary['compressive_strength_pa'] / 1e6:.2f} MPa at ε_c = {summary['strain_at_peak']:.5f}",
-             f"  E_c(0.4) = {summary['secant_modulus_0.4_pa'] / 1e9:.2f} GPa, ν_c(0.4) = {summary['poisson_ratio_0.4']:.3f}",
+             f"  E_c(0.4) = {summary['secant_modulus_0.4_pa'] / 1e9:.2f} GPa, ν_c(0.4) = {summary['poisson_ratio_0.4']:.3f} "
+             f"(4 surface pairs), {summary.get('poisson_ratio_0.4_fit') or float('nan'):.3f} (fit to the surface band)",
              f"  Eurocode 2 at f_cm = f_c′: E_cm = {summary['eurocode']['secant_modulus_gpa']:.1f} GPa, "
              f"ε_c1 = {summary['eurocode']['strain_at_peak']:.5f}",
              f"  broken bonds: {100 * summary['broken_fraction_at_peak']:.1f} % at the peak, "

@@ -55,6 +55,46 @@ def mean_pair_distance(positions, pairs):
     return float(np.mean(np.linalg.norm(delta, axis=1)))
 
 
+def choose_surface_band(positions, radii, shape="cylinder", height_fraction=1.0 / 3.0, depth=None):
+    """Indices of the surface particles of the middle ``height_fraction`` of the height.
+
+    Surface: within ``depth`` (default the largest diameter) of the outermost particle surface,
+    measured from the vertical axis through the centroid — as the distance ρ for a cylinder, as
+    max(|Δx|, |Δy|) for a prism (its faces).
+    """
+    positions, radii = np.asarray(positions, float), np.asarray(radii, float)
+    z = positions[:, 2]
+    low, high = z.min(), z.max()
+    middle = np.abs(z - 0.5 * (low + high)) <= 0.5 * height_fraction * (high - low)
+    offset = positions[:, :2] - positions[:, :2].mean(axis=0)
+    if shape == "prism":
+        reach = np.max(np.abs(offset), axis=1) + radii
+    elif shape == "cylinder":
+        reach = np.hypot(offset[:, 0], offset[:, 1]) + radii
+    else:
+        raise ValueError(f"shape = {shape!r}: the surface band is defined for 'cylinder' and 'prism'")
+    depth = 2.0 * radii.max() if depth is None else float(depth)
+    chosen = np.flatnonzero(middle & (reach >= reach[middle].max() - depth))
+    if chosen.size < 8:
+        raise ValueError(f"only {chosen.size} surface particles in the middle {height_fraction:g} of the height: "
+                         "need at least 8 for a lateral strain")
+    return chosen
+
+
+def lateral_strain(initial_positions, positions):
+    """Least-squares lateral strain of a set of particles: ε_r = Σ d_i·d_i⁰ / Σ |d_i⁰|² − 1.
+
+    d_i, d_i⁰: horizontal (x, y) offsets from the set's centroid now and at the start; ε_r is
+    the uniform expansion d = (1 + ε_r) d⁰ that fits best, blind to a rigid translation and,
+    to second order, to a rotation about the vertical axis. Positive for expansion.
+    """
+    before = np.asarray(initial_positions, float)[:, :2]
+    now = np.asarray(positions, float)[:, :2]
+    before = before - before.mean(axis=0)
+    now = now - now.mean(axis=0)
+    return float(np.einsum("ij,ij->", now, before) / np.einsum("ij,ij->", before, before) - 1.0)
+
+
 @dataclass
 class BulkProperties:
     """Bulk properties of one test (SPEC 4.3)."""

@@ -79,7 +79,7 @@ class SceneParameters:
     platen_restitution: float = 1e-4
     platen_sliding_friction: float = 1.0
     # numerics
-    time_step_s: float = 1e-7
+    time_step_s: float = 1e-7                      #: or "auto" (``dynamics.timestep.automatic_time_step``)
     strain_rate_per_s: float = 1.0                  #: platens close at ε̇ h₀ (each at ε̇ h₀ / 2)
     global_damping: float = 0.0                     #: Cundall ι_d (SPEC 3.5)
     gravity_m_s2: float = 0.0                       #: downwards along z; 0 = no gravity kernel
@@ -107,8 +107,11 @@ def check_parameters(p: SceneParameters):
     positive = ("diameter_m", "height_m", "radius_min_m", "radius_max_m", "density_kg_m3",
                 "contact_radius_multiplier", "bond_radius_multiplier", "bond_youngs_modulus_pa",
                 "bond_compressive_strength_pa", "bond_tensile_strength_pa", "bond_shear_strength_pa",
-                "particle_youngs_modulus_pa", "platen_youngs_modulus_pa", "time_step_s", "strain_rate_per_s",
+                "particle_youngs_modulus_pa", "platen_youngs_modulus_pa", "strain_rate_per_s",
                 "mass_scaling", "stop_strain_factor", "max_strain")
+    if p.time_step_s != "auto" and not (isinstance(p.time_step_s, (int, float)) and np.isfinite(p.time_step_s)
+                                        and p.time_step_s > 0):
+        raise ValueError(f"time_step_s = {p.time_step_s!r} must be a positive number of seconds or 'auto'")
     for name in positive:
         value = getattr(p, name)
         if not (isinstance(value, (int, float)) and value > 0 and (np.isfinite(value) or "strength" in name)):
@@ -207,7 +210,9 @@ def parameters_from_mapping(values: dict, base: SceneParameters | None = None, s
     typed = {}
     for key, value in values.items():
         default = getattr(SceneParameters, key)
-        if isinstance(default, str):
+        if key == "time_step_s" and value == "auto":
+            typed[key] = value
+        elif isinstance(default, str):
             if not isinstance(value, str):
                 raise ValueError(f"{source}: parameter {key!r} must be a string, got {value!r}")
             typed[key] = value

@@ -7,6 +7,12 @@ Central difference is stable for Δt < 2/ω_max. Estimates, from cheap to exact:
 - block Gershgorin:     ω_max² ≤ max over particle DOF blocks b of Σ_c ‖A_bc‖₂,
                         A = M^{-1/2} K M^{-1/2}; guaranteed, Δt_G = 2/√(bound) ≤ Δt_crit
 - exact:                2/ω_max with ω_max² the largest eigenvalue of A, K from bondframe.
+- automatic:            ``AUTOMATIC_FRACTION`` × 2/√(ω_bonds² + ω_contact²), ω_bonds from the exact
+                        bound and ω_contact² = k/m* of the stiffest single Hertz contact (particle
+                        pair or particle on a wall) at an overlap of ``AUTOMATIC_CONTACT_OVERLAP`` r.
+                        λ_max(A_bonds + A_contacts) ≤ λ_max(A_bonds) + λ_max(A_contacts), so the
+                        sum of squares bounds bonds and contacts together as long as the contacts
+                        stay below that overlap; the engine's blow-up guard stays on.
 """
 from __future__ import annotations
 
@@ -16,6 +22,12 @@ from bondframe import Frame
 from bondframe.modal import critical_time_step
 from bondframe.element import circular_bond_stiffness
 from bondframe.section import shear_modulus
+
+
+#: The automatic time step is this fraction of the stability bound of bonds and contacts.
+AUTOMATIC_FRACTION = 0.6
+#: Overlap (share of the particle radius) at which contacts enter the automatic bound.
+AUTOMATIC_CONTACT_OVERLAP = 0.05
 
 
 class TimeStepError(ValueError):
@@ -87,7 +99,31 @@ def gershgorin_time_step(state) -> float:
     return float(2.0 / np.sqrt(stiffness_block_row_sums(state).max()))
 
 
-def exact_time_step(state) -> float:
+def contact_angular_frequency(state, wall_youngs_modulus=np.inf, wall_poisson_ratio=0.0,
+                              overlap_ratio=AUTOMATIC_CONTACT_OVERLAP) -> float:
+    """Largest ω = √(k/m*) [rad/s] of one Hertz contact, k = 2 E* √(r* δ) at δ = ``overlap_ratio`` r:
+    each particle against a like particle (r* = r/2, m* = m/2) and against a wall (r* = r, m* = m)."""
+    from .contacts import effective_youngs_modulus
+
+    r, m = state.radii, state.masses
+    E, nu = state.youngs_modulus, state.poisson_ratio
+    overlap = overlap_ratio * r
+    pair = 2.0 * effective_youngs_modulus(E, nu, E, nu) * np.sqrt(0.5 * r * overlap) / (0.5 * m)
+    wall = 2.0 * effective_youngs_modulus(E, nu, wall_youngs_modulus, wall_poisson_ratio) * np.sqrt(r * overlap) / m
+    return float(np.sqrt(max(pair.max(), wall.max()))) if len(r) else 0.0
+
+
+def automatic_time_step(state, wall_youngs_modulus=np.inf, wall_poisson_ratio=0.0):
+    """(Δt, bound) [s]: Δt = ``AUTOMATIC_FRACTION`` × bound, bound = 2/√(ω_bonds² + ω_contact²) with
+    ω_bonds = 2/``exact_time_step`` and ω_contact from ``contact_angular_frequency``."""
+    bonds = exact_time_step(state, tolerance=1e-6)
+    omega_bonds = 0.0 if not np.isfinite(bonds) else 2.0 / bonds
+    omega_contact = contact_angular_frequency(state, wall_youngs_modulus, wall_poisson_ratio)
+    bound = 2.0 / np.sqrt(omega_bonds**2 + omega_contact**2)
+    return AUTOMATIC_FRACTION * bound, bound
+
+
+def exact_time_step(state, tolerance=1e-10) -> float:
     """2/ω_max [s] of the free bonded network: ``bondframe.modal.critical_time_step`` (SPEC 2, 3.2).
 
     The intact bonds become a ``bondframe.Frame``; masses and rotary inertias are the particles'.
@@ -98,7 +134,7 @@ def exact_time_step(state) -> float:
     frame = Frame(state.positions, state.bonds[intact], state.bond_radii[intact],
                   state.bond_youngs_modulus[intact], state.bond_poisson_ratio[intact],
                   state.bond_shear_factor[intact])
-    return critical_time_step(frame, state.masses, state.rotary_inertias)
+    return critical_time_step(frame, state.masses, state.rotary_inertias, tolerance=tolerance)
 
 
 def time_step_estimates(state, exact=False) -> dict:

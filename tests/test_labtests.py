@@ -172,6 +172,15 @@ def test_modulus_and_strength_rise_with_the_contact_radius_multiplier(sweep):
         assert values[0] < values[1] < values[2], key
 
 
+def test_the_automatic_time_step_keeps_the_secant_modulus_within_one_percent(sweep):
+    """Δt = "auto" (2.7e-7 s here, against 1e-7 s) runs a third of the steps for the same E_c(0.4)."""
+    fixed = sweep(strain_rate_per_s=3.0)
+    auto = sweep(strain_rate_per_s=3.0, time_step_s="auto")
+    assert auto["time_step_s"] > 2 * fixed["time_step_s"] and auto["steps"] < 0.5 * fixed["steps"]
+    assert auto["time_step_s"] < auto["stability_bound_s"]
+    assert abs(auto["secant_modulus_0.4_pa"] / fixed["secant_modulus_0.4_pa"] - 1.0) < 0.01
+
+
 def test_halving_the_time_step_changes_the_secant_modulus_by_less_than_one_percent(sweep):
     coarse = sweep(strain_rate_per_s=3.0)["secant_modulus_0.4_pa"]
     fine = sweep(strain_rate_per_s=3.0, time_step_s=5e-8)["secant_modulus_0.4_pa"]

@@ -25,7 +25,7 @@ from ..engine import Engine
 from ..output import RunOutput, load_checkpoint, run_status, write_json_atomic, write_vtu
 from ..scene import build_specimen, check_specimen_for, make_packing, parameters_from_mapping
 from ..walls import PlaneWall
-from .uniaxial import physics_components
+from .uniaxial import physics_components, scene_time_step
 
 STEEL = {"density_kg_m3": 7850.0, "youngs_modulus_pa": 210e9, "poisson_ratio": 0.3}
 
@@ -95,6 +95,7 @@ def run_impact(specimen, speed_m_s, out_dir, sphere_radius_m=0.010, duration_s=N
     if resume and (out / "row.json").exists():
         return json.loads((out / "row.json").read_text())
     duration = gap_m / speed_m_s + 2e-4 if duration_s is None else float(duration_s)
+    bound = None
     if resume and (out / "checkpoint.npz").exists():
         state, histories, time_step = load_checkpoint(out / "checkpoint.npz")
         sphere = state.n_particles - 1
@@ -104,9 +105,10 @@ def run_impact(specimen, speed_m_s, out_dir, sphere_radius_m=0.010, duration_s=N
     else:
         state, components, bonds, support = impact_scene(specimen, speed_m_s, sphere_radius_m, gap_m,
                                                          parallel=parallel)
-        histories, time_step, sphere, seconds_before = None, p.time_step_s, state.n_particles - 1, 0.0
+        histories, sphere, seconds_before = None, state.n_particles - 1, 0.0
+        time_step, bound = scene_time_step(state, p)
         write_vtu(out / "snapshot_start.vtu", state)
-    engine = Engine(state, components, time_step, histories=histories)
+    engine = Engine(state, components, time_step, histories=histories, stability_bound=None if resume else bound)
     steps = int(np.ceil(duration / time_step))
     quantities = {"sphere_z_m": lambda e: float(e.state.positions[sphere, 2]),
                   "sphere_vz_m_s": lambda e: float(e.state.velocities[sphere, 2]),

@@ -31,14 +31,16 @@ from ..contacts import ContactParameters, HertzMindlinContacts
 from ..damping import CundallDamping
 from ..engine import Engine
 from ..integrate import Gravity, kinetic_energy
-from ..measurements import axial_strain, bulk_properties, choose_radial_pairs, damage_per_particle, mean_pair_distance
+from ..measurements import (axial_strain, bulk_properties, choose_radial_pairs, choose_surface_band, damage_per_particle,
+                            lateral_strain, mean_pair_distance)
 from ..output import (RunOutput, histories_of, load_checkpoint, read_series, run_status, write_json_atomic,
                       write_vtu)
 from ..scene import SceneParameters, check_specimen_for, parameters_from_mapping
+from ..timestep import automatic_time_step
 from ..walls import PlaneWall
 
 #: Column names of the series written by a platen test (besides step, time).
-SERIES_COLUMNS = ("axial_strain", "stress_pa", "radial_strain", "top_force_n", "bottom_force_n",
+SERIES_COLUMNS = ("axial_strain", "stress_pa", "radial_strain", "radial_strain_fit", "top_force_n", "bottom_force_n",
                   "broken_tension", "broken_compression", "broken_shear", "intact_bonds",
                   "load_carrying_contacts", "kinetic_energy_j")
 
@@ -88,13 +90,16 @@ def physics_components(state, p: SceneParameters, walls=(), parallel=None):
 class PlatenRig:
     """The measurements of SPEC 4.3 on a specimen between two platens."""
 
-    def __init__(self, state, p: SceneParameters, bottom, top, contacts, height_m, radial_pairs, radial_distance_m):
+    def __init__(self, state, p: SceneParameters, bottom, top, contacts, height_m, radial_pairs, radial_distance_m,
+                 surface=None, surface_positions=None):
         self.state, self.parameters = state, p
         self.bottom, self.top, self.contacts = bottom, top, contacts
         self.height = float(height_m)
         self.area = loaded_area(p)
         self.radial_pairs = np.asarray(radial_pairs, np.int64)
         self.radial_distance = float(radial_distance_m)
+        self.surface = None if surface is None else np.asarray(surface, np.int64)
+        self.surface_positions = None if surface is None else np.asarray(surface_positions, float)
 
     def strain(self) -> float:
         """ε = (h₀ − h)/h₀ (SPEC 4.3)."""
@@ -109,6 +114,13 @@ class PlatenRig:
         """ε_r = (D̄ − D̄₀)/D̄₀ (SPEC 4.3), positive for expansion."""
         return (mean_pair_distance(self.state.positions, self.radial_pairs) - self.radial_distance) / self.radial_distance
 
+    def radial_strain_fit(self) -> float:
+        """Least-squares lateral strain of the surface particles of the middle third
+        (``measurements.lateral_strain``); NaN for a disc."""
+        if self.surface is None:
+            return float("nan")
+        return lateral_strain(self.surface_positions, self.state.positions[self.surface])
+
     def quantities(self) -> dict:
         """Series columns → f(engine) for ``RunOutput`` (see ``SERIES_COLUMNS``)."""
         state = self.state
@@ -118,6 +130,7 @@ class PlatenRig:
 
         return {"axial_strain": lambda engine: self.strain(), "stress_pa": lambda engine: self.stress(),
                 "radial_strain": lambda engine: self.radial_strain(),
+                "radial_strain_fit": lambda engine: self.radial_strain_fit(),
                 "top_force_n": lambda engine: self.top.normal_force,
                 "bottom_force_n": lambda engine: self.bottom.normal_force,
                 "broken_tension": broken(1), "broken_compression": broken(2), "broken_shear": broken(3),
@@ -128,7 +141,8 @@ class PlatenRig:
     def layout(self) -> dict:
         """What a resumed run needs to rebuild the rig (JSON-friendly)."""
         return {"height_m": self.height, "radial_pairs": self.radial_pairs.tolist(),
-                "radial_distance_m": self.radial_distance}
+                "radial_distance_m": self.radial_distance,
+                "surface_particles": None if self.surface is None else self.surface.tolist()}
 
 
 class DescendingBranchStop:
@@ -202,9 +216,20 @@ def peak_record(state, contacts) -> dict:
             "contact_pairs": snapshot.pairs[snapshot.normal_forces > 0].copy(), "time": np.array(state.time)}
 
 
-def sample_interval(p: SceneParameters, strain_per_sample) -> int:
-    """Steps between samples so that the platens travel ``strain_per_sample`` h₀ between two."""
-    return max(1, int(round(strain_per_sample / (p.strain_rate_per_s * p.time_step_s))))
+def sample_interval(p: SceneParameters, strain_per_sample, time_step_s=None) -> int:
+    """Steps between samples so that the platens travel ``strain_per_sample`` h₀ between two
+    (``time_step_s``: the step the run uses, default ``p.time_step_s``)."""
+    time_step_s = p.time_step_s if time_step_s is None else time_step_s
+    return max(1, int(round(strain_per_sample / (p.strain_rate_per_s * time_step_s))))
+
+
+def scene_time_step(state, p: SceneParameters):
+    """(Δt [s], stability bound [s] or None for the engine's own): ``p.time_step_s``, or with
+    ``"auto"`` the automatic step of bonds and contacts, platens included
+    (``dynamics.timestep.automatic_time_step``), whose bound then guards the engine."""
+    if p.time_step_s != "auto":
+        return float(p.time_step_s), None
+    return automatic_time_step(state, p.platen_youngs_modulus_pa, p.platen_poisson_ratio)
 
 
 def step_budget(p: SceneParameters, time_step_s) -> int:
@@ -242,19 +267,26 @@ def run_platen_test(specimen, out_dir, *, strain_per_sample=1e-5, checkpoint_eve
     else:
         p, state = specimen.parameters, specimen.state
         check_specimen_for(label, p)
-        histories, time_step, fabric = None, p.time_step_s, specimen.fabric
+        histories, fabric = None, specimen.fabric
+        time_step, bound = scene_time_step(state, p)
         seconds_before = 0.0
     bottom, top, height = make_platens(state, p, layout["height_m"] if resume else None)
     components, bonds, contacts = physics_components(state, p, (bottom, top), parallel)
-    engine = Engine(state, components, time_step, histories=histories)
+    engine = Engine(state, components, time_step, histories=histories, stability_bound=None if resume else bound)
     if resume:
+        surface = layout.get("surface_particles")
+        if surface is not None:
+            with np.load(out / "initial_fabric.npz") as initial:
+                start_positions = initial["positions"][surface]
         rig = PlatenRig(state, p, bottom, top, contacts, layout["height_m"], layout["radial_pairs"],
-                        layout["radial_distance_m"])
+                        layout["radial_distance_m"], surface, start_positions if surface is not None else None)
         every = saved["sample_every"]
     else:
-        pairs = choose_radial_pairs(state.positions, state.radii, state.positions[:, :2].mean(axis=0))
-        rig = PlatenRig(state, p, bottom, top, contacts, height, pairs, mean_pair_distance(state.positions, pairs))
-        every = sample_interval(p, strain_per_sample)
+        pairs = choose_radial_pairs(state.positions, state.radii)
+        surface = None if p.shape == "disc" else choose_surface_band(state.positions, state.radii, p.shape)
+        rig = PlatenRig(state, p, bottom, top, contacts, height, pairs, mean_pair_distance(state.positions, pairs),
+                        surface, None if surface is None else state.positions[surface])
+        every = sample_interval(p, strain_per_sample, time_step)
         saved = {"label": label, "parameters": p.as_dict(), "fabric": fabric, "layout": rig.layout(),
                  "initial_bonds": int(state.n_bonds), "sample_every": every, "finished": False}
         write_json_atomic(run_file, saved)
@@ -324,6 +356,9 @@ def summarise(out, p, fabric, state, engine, seconds, reason, label) -> dict:
     series = read_series(out)
     strain, stress, radial = series["axial_strain"], series["stress_pa"], series["radial_strain"]
     props = bulk_properties(strain, stress, radial)
+    fitted = series.get("radial_strain_fit")
+    poisson_fit = (bulk_properties(strain, stress, fitted).poisson_ratio
+                   if fitted is not None and np.all(np.isfinite(fitted)) else None)
     i = props.peak_index
     n_bonds = int(state.n_bonds)
 
@@ -342,6 +377,7 @@ def summarise(out, p, fabric, state, engine, seconds, reason, label) -> dict:
         "strain_at_peak": props.strain_at_peak,
         "secant_modulus_0.4_pa": props.secant_modulus_pa,
         "poisson_ratio_0.4": props.poisson_ratio,
+        "poisson_ratio_0.4_fit": poisson_fit,
         "eurocode": eurocode_comparison(props.compressive_strength_pa),
         "within_normal_concrete_range": {k: bool(ranges[k][0] <= v <= ranges[k][1]) for k, v in values.items()},
         "bonds": n_bonds,

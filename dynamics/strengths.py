@@ -43,6 +43,8 @@ def bond_strengths(count, mean_tensile, mean_compressive, mean_shear,
 
     ``variation_*`` are the ζ (dimensionless, ≥ 0); ``seed`` makes the draw reproducible.
     """
+    if not (np.ndim(count) == 0 and float(count) == int(count) and int(count) >= 0):
+        raise ValueError(f"count must be a whole number of bonds >= 0, got {count!r}")
     means = np.array([mean_tensile, mean_compressive, mean_shear], float)
     zetas = np.array([variation_tensile, variation_compressive, variation_shear], float)
     for name, value in zip(("mean_tensile", "mean_compressive", "mean_shear"), means):

@@ -142,3 +142,14 @@ def test_the_default_seed_is_zero():
                                   bond_strengths(50, *MEANS, 0.5, 0.5, 0.5, seed=0).as_columns())
     assert not np.array_equal(bond_strengths(50, *MEANS, 0.5, 0.5, 0.5).tensile,
                               bond_strengths(50, *MEANS, 0.5, 0.5, 0.5, seed=1).tensile)
+
+
+@pytest.mark.parametrize("count", [-1, 2.5, [3]])
+def test_a_bad_count_is_rejected_by_name(count):
+    with pytest.raises(ValueError, match="count"):
+        bond_strengths(count, *MEANS)
+
+
+def test_zero_bonds_give_empty_columns():
+    s = bond_strengths(0, *MEANS, 0.5, 0.5, 0.5)
+    assert s.as_columns().shape == (0, 3)

@@ -83,6 +83,8 @@ def calibration_figure(calibration, path):
     left.plot(ec, eb, "o", label="runs")
     grid = np.linspace(0, max(ec.max(), 1e-9) * 1.1, 50)
     left.plot(grid, fits["c1"] * grid, "-", label=f"E_b = {fits['c1']:.3f} E_c(0.4)")
+    left.axvline(calibration["target"]["secant_modulus_0.4_pa"] / 1e9, color="0.5", linestyle="--",
+                 label="target E_c(0.4)")
     left.set_xlabel("E_c(0.4) [GPa]")
     left.set_ylabel("E_b [GPa]")
     left.legend(fontsize=8)

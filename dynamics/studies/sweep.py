@@ -30,12 +30,14 @@ from . import influence
 from .influence import sign_of_influence
 from .runs import STUDY_TESTS, RunSpec, study_seeds
 
-#: The five outputs of a study: summary key → label.
+#: The outputs of a study: summary key → label. ν_c(0.4) twice: from the 4 pairs of surface
+#: particles of the source and from the least-squares lateral strain of the
+#: surface particles in the middle third (``poisson_ratio_0.4_fit``, written by the uniaxial test).
 OUTPUTS = {"compressive_strength_pa": "f_c′ [Pa]", "strain_at_peak": "ε_c [-]",
-           "secant_modulus_0.4_pa": "E_c(0.4) [Pa]", "poisson_ratio_0.4": "ν_c(0.4) [-]",
-           "broken_fraction_at_peak": "broken bonds at peak [-]"}
+           "secant_modulus_0.4_pa": "E_c(0.4) [Pa]", "poisson_ratio_0.4": "ν_c(0.4), 4 pairs [-]",
+           "poisson_ratio_0.4_fit": "ν_c(0.4), surface fit [-]", "broken_fraction_at_peak": "broken bonds at peak [-]"}
 SHORT_NAMES = {"compressive_strength_pa": "f_c′", "strain_at_peak": "ε_c", "secant_modulus_0.4_pa": "E_c(0.4)",
-               "poisson_ratio_0.4": "ν_c(0.4)", "broken_fraction_at_peak": "broken"}
+               "poisson_ratio_0.4": "ν_c(0.4)", "poisson_ratio_0.4_fit": "ν_c fit", "broken_fraction_at_peak": "broken"}
 MODES = ("tension", "compression", "shear")
 #: Scene keys a study can vary: every numeric parameter (the seed through ``seeds`` instead).
 NUMERIC_KEYS = tuple(f.name for f in fields(SceneParameters)
@@ -202,8 +204,9 @@ def result_row(plan: StudyPlan, index: int, record: dict) -> dict:
     for key in plan.vary:
         row[key] = plan.value(point, key)
     summary = record.get("summary") or {}
-    for key in OUTPUTS:
-        row[key] = summary.get(key, float("nan"))
+    for key in OUTPUTS:           # an output the test does not report (yet) is NaN
+        value = summary.get(key)
+        row[key] = float("nan") if value is None else value
     for when in ("peak", "end"):
         broken = summary.get(f"broken_bonds_at_{when}", {})
         for mode in MODES:

@@ -410,6 +410,8 @@ def main(argv=None):
     parser.add_argument("--lines", help="only mutants on these lines, e.g. 40-66,98")
     parser.add_argument("--timeout", type=float, help="seconds per mutant (default: 3 x unmutated run + 60)")
     parser.add_argument("--output", help="write the JSON here too")
+    parser.add_argument("--only", help="run just these mutant keys (comma-separated, as in the JSON), e.g. to "
+                                       "rerun timed-out mutants with a longer --timeout")
     parser.add_argument("--list", action="store_true", help="print the sampled mutants and stop")
     parser.add_argument("--keep", action="store_true", help="keep the temporary copies (for debugging)")
     parser.add_argument("--rescore", action="store_true",
@@ -432,6 +434,12 @@ def main(argv=None):
     population = list_mutants(path, module, functions, lines)
     rng = random.Random(args.seed)
     sample = population if args.sample >= len(population) else rng.sample(population, args.sample)
+    if args.only:
+        wanted = set(args.only.split(","))
+        sample = [m for m in population if m.key in wanted]
+        missing = wanted - {m.key for m in sample}
+        if missing:
+            parser.error(f"no such mutants: {sorted(missing)}")
     sample.sort(key=lambda m: (m.line, m.col, m.operator))
     if args.list:
         for m in sample:

@@ -120,3 +120,20 @@ def test_bad_calibration_inputs_are_refused_before_any_run(kwargs, message):
         calibrate(preset("tiny"), args.pop("target_strength_pa"), args.pop("target_modulus_pa"),
                   lambda ps: ran.extend(ps) or [true_map(p) for p in ps], **args)
     assert ran == []
+
+
+@pytest.mark.parametrize("extra, message", [
+    (["--target-modulus", "30e9", "--cube-root"], "--cube-root applies to --eurocode only"),
+    (["--eurocode", "--strengths", "1e6,x"], "--strengths: 'x' is not a number"),
+    (["--eurocode", "--strength-moduli", "20e9,40e9,60e9"], "--strength-moduli 20e9,40e9,60e9: give exactly two"),
+    (["--eurocode", "--moduli", "2e10:3e10:1"], "--moduli=2e10:3e10:1: count must be >= 2"),
+    (["--eurocode", "--set", "bond_strenght=1"], "unknown parameter 'bond_strenght'"),
+])
+def test_calibrate_command_refuses_bad_options_before_running(tmp_path, capsys, extra, message):
+    from bondframe import cli
+
+    code = cli.main(["calibrate", "--preset", "tiny", "--target-strength", "40e6", "--out", str(tmp_path / "c"),
+                     "--serial", *extra])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and "Traceback" not in err
+    assert not (tmp_path / "c" / "runs").exists()

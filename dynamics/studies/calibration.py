@@ -304,9 +304,13 @@ def add_calibrate_command(subparsers, scene_options, executor_options):
     parser.set_defaults(handler=calibrate_command)
 
 
-def _values(text, key):
+def _values(text, key, option):
+    """The values of ``option`` (a list or start:stop:count), errors named by the option."""
     from .sweep import parse_vary
-    return parse_vary(f"{key}={text}")[1]
+    try:
+        return parse_vary(f"{key}={text}")[1]
+    except ValueError as error:
+        raise ValueError(str(error).replace(f"--vary {key}", option, 1)) from None
 
 
 def calibrate_command(args):
@@ -317,9 +321,10 @@ def calibrate_command(args):
 
     try:
         base = parameters_from_args(args)
-        moduli = _values(args.moduli, "bond_youngs_modulus_pa")
-        strengths = _values(args.strengths, "bond_tensile_strength_pa")
-        strength_moduli = (_values(args.strength_moduli, "bond_youngs_modulus_pa") if args.strength_moduli
+        moduli = _values(args.moduli, "bond_youngs_modulus_pa", "--moduli")
+        strengths = _values(args.strengths, "bond_tensile_strength_pa", "--strengths")
+        strength_moduli = (_values(args.strength_moduli, "bond_youngs_modulus_pa", "--strength-moduli")
+                           if args.strength_moduli
                            else [min(moduli), max(moduli)])
         if len(strength_moduli) != 2:
             raise ValueError(f"--strength-moduli {args.strength_moduli}: give exactly two E_b values")

@@ -117,7 +117,7 @@ def sweep_command(args):
         print(f"\ninterrupted: finished runs are in {out}/runs and results.csv lists them; the same command "
               "continues the study (finished runs reused, interrupted ones resumed)", file=sys.stderr)
         return INTERRUPTED
-    from .sweep import influence_matrix
+    from .sweep import influence_matrix, matrix_lines
     matrix = influence_matrix(plan, rows)
     if not args.no_plots:
         from .plots import study_figures
@@ -127,8 +127,8 @@ def sweep_command(args):
     print(f"runs: {how['new']} new, {how['resumed']} resumed, {how['reused']} reused; {len(failed)} failed")
     for row in failed:
         print(f"  failed: {row['run']}: {row['error']}", file=sys.stderr)
-    print((out / "summary.md").read_text().split("## ", 2)[1].strip().split("\n(in brackets")[0]
-          .replace("Sign of influence", "sign of influence:", 1))
+    print("sign of influence (|slope| / standard error in brackets):")
+    print("\n".join(matrix_lines(matrix)))
     print(f"results in {out}/ (results.csv, summary.md, influence.json{', figures/' if not args.no_plots else ''})")
     return 1 if failed else 0
 

@@ -286,6 +286,20 @@ def _fmt(value):
     return f"{value:.4g}" if isinstance(value, float) else str(value)
 
 
+RULE_TEXT = ("↑ / ↓: the least-squares slope of the output against the input differs from zero by more than "
+             "Student's t(0.975, ν) standard errors, the standard error coming from the pooled seed-to-seed "
+             "scatter (ν its degrees of freedom); ×: it does not (the change is within the seed scatter); "
+             "?: no scatter to judge by (one seed).")
+
+
+def matrix_lines(matrix) -> list[str]:
+    """The sign-of-influence matrix as Markdown table rows (mark and |slope|/SE per cell)."""
+    lines = ["| input | " + " | ".join(SHORT_NAMES[o] for o in OUTPUTS) + " |", "|---|" + "---|" * len(OUTPUTS)]
+    for key, row in matrix.items():
+        lines.append(f"| {key} | " + " | ".join(f"{row[o]['symbol']} ({_fmt(row[o]['t'])})" for o in OUTPUTS) + " |")
+    return lines
+
+
 def summary_markdown(plan: StudyPlan, rows, matrix) -> str:
     """The summary tables (one per input) and the sign-of-influence matrix, as Markdown."""
     finished = sum(r["status"] == "finished" for r in rows)
@@ -293,16 +307,8 @@ def summary_markdown(plan: StudyPlan, rows, matrix) -> str:
              "", f"Finished: {finished}; failed: {sum(r['status'] == 'error' for r in rows)}; "
              f"missing: {len(plan.specs) - len(rows)}. Design: {'full factorial' if plan.factorial else 'one at a time'}; "
              f"root seed {plan.seeds[0]['root_seed']}.", "",
-             "## Sign of influence", "",
-             "↑ / ↓: the least-squares slope of the output against the input differs from zero by more than "
-             "Student's t(0.975, ν) standard errors, the standard error coming from the pooled seed-to-seed "
-             "scatter (ν its degrees of freedom); ×: it does not (the change is within the seed scatter); "
-             "?: no scatter to judge by (one seed).", "",
-             "| input | " + " | ".join(SHORT_NAMES[o] for o in OUTPUTS) + " |",
-             "|---|" + "---|" * len(OUTPUTS)]
-    for key, row in matrix.items():
-        lines.append(f"| {key} | " + " | ".join(f"{row[o]['symbol']} ({_fmt(row[o]['t'])})" for o in OUTPUTS) + " |")
-    lines += ["", "(in brackets: |slope| / standard error)", ""]
+             "## Sign of influence", "", RULE_TEXT, "", *matrix_lines(matrix),
+             "", "(in brackets: |slope| / standard error)", ""]
     for key in plan.vary:
         lines += [f"## {key}", "", f"base value {getattr(plan.base, key):g}; mean ± seed standard deviation", "",
                   f"| {key} | runs | " + " | ".join(SHORT_NAMES[o] for o in OUTPUTS) + " |",

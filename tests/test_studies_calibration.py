@@ -88,7 +88,8 @@ def test_secant_iterations_reach_the_target_the_fits_miss():
                      max_iterations=1)
     assert not once["converged"] and len(once["iterations"]) == 1
     table = calibration_table(result)
-    assert [row["quantity"] for row in table] == ["f_c′ [Pa]", "E_c(0.4) [Pa]", "ε_c [-]", "ν_c(0.4) [-]"]
+    assert [row["quantity"] for row in table] == ["f_c′ [Pa]", "E_c(0.4) [Pa]", "ε_c [-]", "ν_c(0.4) [-]",
+                                                  "ν_c(0.4), surface fit [-]"]
     assert table[2]["reference"] == pytest.approx(eurocode_targets(48e6)["strain_at_peak"])
     assert "| 1 |" in calibration_markdown(result)
 

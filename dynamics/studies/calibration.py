@@ -144,7 +144,8 @@ def model_jacobian(fits, eb, st) -> np.ndarray:
 # ----------------------------------------------------------------------------- driver
 def _row(p: SceneParameters, summary) -> dict:
     row = {"bond_youngs_modulus_pa": p.bond_youngs_modulus_pa, "bond_tensile_strength_pa": p.bond_tensile_strength_pa}
-    for key in ("compressive_strength_pa", "secant_modulus_0.4_pa", "strain_at_peak", "poisson_ratio_0.4"):
+    for key in ("compressive_strength_pa", "secant_modulus_0.4_pa", "strain_at_peak", "poisson_ratio_0.4",
+                "poisson_ratio_0.4_fit"):
         row[key] = float(summary[key]) if summary is not None and summary.get(key) is not None else float("nan")
     return row
 
@@ -249,7 +250,9 @@ def calibration_table(calibration, exponent=0.3) -> list[dict]:
     rows = [("f_c′ [Pa]", target["compressive_strength_pa"], best["compressive_strength_pa"], "target"),
             ("E_c(0.4) [Pa]", target["secant_modulus_0.4_pa"], best["secant_modulus_0.4_pa"], "target"),
             ("ε_c [-]", ec2["strain_at_peak"], best["strain_at_peak"], "EC2 ε_c1 at f_cm = target"),
-            ("ν_c(0.4) [-]", EUROCODE_POISSON, best["poisson_ratio_0.4"], "EC2 3.1.3: 0.2, uncracked")]
+            ("ν_c(0.4) [-]", EUROCODE_POISSON, best["poisson_ratio_0.4"], "EC2 3.1.3: 0.2, uncracked"),
+            ("ν_c(0.4), surface fit [-]", EUROCODE_POISSON, best.get("poisson_ratio_0.4_fit", float("nan")),
+             "EC2 3.1.3: 0.2, uncracked")]
     return [{"quantity": q, "reference": ref, "calibrated": got, "error_percent": 100 * (got / ref - 1), "reference_is": what}
             for q, ref, got, what in rows]
 

@@ -103,7 +103,7 @@ class DaskExecutor:
             self.client = Client(self.cluster)
         else:
             try:
-                self.client = Client(self.address, timeout=30)
+                self.client = Client(self.address, timeout=10)
             except (OSError, TimeoutError) as error:
                 raise ValueError(f"--scheduler {self.address}: cannot connect ({error})") from None
         return self

@@ -158,3 +158,17 @@ def test_sign_rule_on_a_study_table():
     assert matrix["bond_tensile_strength_pa"]["compressive_strength_pa"]["symbol"] == "↑"
     assert matrix["global_damping"]["compressive_strength_pa"]["symbol"] == "×"
     assert matrix["global_damping"]["compressive_strength_pa"]["dof"] == 3 * 3     # 3 points × (4 − 1)
+
+
+def test_a_failing_run_is_recorded_and_the_study_goes_on(tmp_path):
+    from dynamics.studies.executors import SerialExecutor
+    from dynamics.studies.sweep import run_sweep
+
+    plan = plan_study(preset("tiny", **FAST), ["time_step_s=5e-6"], seeds=1)     # far above the stable step
+    rows = run_sweep(plan, tmp_path, SerialExecutor(), progress=False)
+    assert [r["status"] for r in rows] == ["finished", "error"]
+    assert "TimeStepError" in rows[1]["error"] and np.isnan(rows[1]["compressive_strength_pa"])
+    assert rows[0]["compressive_strength_pa"] > 0
+    saved = read_results(tmp_path / "results.csv")
+    assert [r["status"] for r in saved] == ["finished", "error"] and "TimeStepError" in saved[1]["error"]
+    assert "## Failed runs" in (tmp_path / "summary.md").read_text()

@@ -5,7 +5,9 @@ P = 50 N) and the 1.5 : 1 rectangle, t = 5 mm, E = 20 GPa, ν = 0.3; central P =
 uniform q = 100 Pa. References: the tabulated α of Timoshenko & Woinowsky-Krieger
 (δ = α P a²/D, α q a⁴/D, three significant figures); Navier's series for the simply supported
 plates (exact to 1e-7); scikit-fem Morley solutions refined by halving h and extrapolated
-(Richardson), with their own error. The plain grid is also compared with the Navier or Morley
+(Richardson), with their own error. Six more cases have mixed clamped / simply supported edges or
+one free edge (``MIXED_CASES``, edges x0, x1 simply supported) and Lévy's series as the closed
+form; Morley is checked against it first. The plain grid is also compared with the Navier or Morley
 solution of *its own* continuum (the orthotropic plate of ``lattice_rigidities``), which it
 must approach: that shows its few per cent are the missing Poisson/twist coupling, not a bug.
 """

@@ -114,6 +114,12 @@ def _refuse_unsupported_actions(frame, case):
             raise ValueError(f"load case {case!r} has point loads on bonds (point_load_on_bond) on bond(s) "
                              f"{bonds[:5].tolist()}{' …' if bonds.size > 5 else ''}: member loads are not "
                              "supported by the corotational solver; put a node there and load it")
+    sprung = np.argwhere(frame.springs > 0)
+    if sprung.size:
+        node, dof = sprung[0]
+        raise ValueError(f"node {node} has a spring support on {DOF_NAMES[dof]} "
+                         f"({frame.springs[node, dof]:.6g}): spring supports are not supported by the "
+                         "corotational solver")
     settlement = frame.settlements.get(case)
     if settlement is not None and np.any(settlement != 0):
         node, dof = np.argwhere(settlement != 0)[0]
@@ -127,8 +133,9 @@ def solve_corotational(frame, case=DEFAULT_CASE, increments=10, tolerance=1e-12,
 
     Supports are the frame's fixed in-plane DOFs (a DOF prescribed in another case is a zero
     support here); the in-plane nodal loads of the case are applied as dead (non-follower) loads.
-    Member loads (``distributed_load``, ``point_load_on_bond``, ``self_weight``) and non-zero
-    settlements of the case are refused with an error naming them. An increment has
+    Member loads (``distributed_load``, ``point_load_on_bond``, ``self_weight``), non-zero
+    settlements of the case, spring supports and loads out of the plane are refused with an
+    error naming them. An increment has
     converged when ‖f_ext − f_int‖/‖f_ext‖ < ``tolerance`` or the Newton correction has
     fallen to round-off (1e-14 of the structure's size).
     """
@@ -149,6 +156,14 @@ def solve_corotational(frame, case=DEFAULT_CASE, increments=10, tolerance=1e-12,
     reference = np.linalg.norm(external[free])
     if reference == 0:
         raise ValueError(f"load case {case!r} has no in-plane load")
+    outside = [dof for dof in range(6) if dof not in active]
+    off_plane = np.argwhere(loads[:, outside] != 0)
+    if off_plane.size:
+        node, column = off_plane[0]
+        dof = outside[column]
+        raise ValueError(f"load case {case!r} loads node {node} out of the frame's plane "
+                         f"({'Fx Fy Fz Mx My Mz'.split()[dof]} = {loads[node, dof]:.6g}): the corotational "
+                         "solver is planar and would drop it")
     axial, bending = _element_terms(frame, active)
     n = frame.n_nodes
     size = np.ptp(frame.nodes, axis=0).max()

@@ -139,3 +139,19 @@ def test_settlements_are_refused_in_their_case_and_are_zero_supports_elsewhere()
     frame.load(1, force=(0, 1.0, 0))
     with pytest.raises(ValueError, match=r"'default' prescribes rz = 0.01 at node 2"):
         co.solve_corotational(frame)
+
+
+def test_springs_and_out_of_plane_loads_are_refused_by_name():
+    """Both would be dropped silently by the planar corotational solve (the linear solve keeps them)."""
+    frame = cantilever(2).spring(2, "uy", 1e3)
+    frame.load(2, force=(0, -1.0, 0))
+    with pytest.raises(ValueError, match=r"node 2 has a spring support on uy \(1000\)"):
+        co.solve_corotational(frame)
+    frame = cantilever(2)
+    frame.load(2, force=(0, -1.0, 0.5))
+    with pytest.raises(ValueError, match=r"loads node 2 out of the frame's plane \(Fz = 0.5\)"):
+        co.solve_corotational(frame)
+    frame = cantilever(2)
+    frame.load(1, force=(0, -1.0, 0), moment=(0.2, 0, 0))
+    with pytest.raises(ValueError, match=r"out of the frame's plane \(Mx = 0.2\)"):
+        co.solve_corotational(frame)

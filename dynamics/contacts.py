@@ -44,11 +44,14 @@ def damping_ratio(restitution):
     return np.abs(log_e) / np.sqrt(log_e**2 + math.pi**2)
 
 
+# E* and G*: the one copy, called by the pair and wall kernels and from NumPy (scalars or arrays)
+@numba.njit(cache=True, inline="always")
 def effective_youngs_modulus(youngs_a, poisson_a, youngs_b, poisson_b):
     """E* from 1/E* = (1−ν_A²)/E_A + (1−ν_B²)/E_B in Pa (SPEC 3.4); E_B = inf for a rigid body."""
-    return 1.0 / ((1.0 - poisson_a**2) / youngs_a + (1.0 - poisson_b**2) / youngs_b)
+    return 1.0 / ((1.0 - poisson_a * poisson_a) / youngs_a + (1.0 - poisson_b * poisson_b) / youngs_b)
 
 
+@numba.njit(cache=True, inline="always")
 def effective_shear_modulus(youngs_a, poisson_a, youngs_b, poisson_b):
     """G* from 1/G* = 2(2−ν_A)(1+ν_A)/E_A + 2(2−ν_B)(1+ν_B)/E_B in Pa (SPEC 3.4)."""
     return 1.0 / (2.0 * (2.0 - poisson_a) * (1.0 + poisson_a) / youngs_a
@@ -173,8 +176,8 @@ def _pair_forces(pairs, candidates, positions, velocities, angular_velocities, r
 
         ea, eb = youngs_modulus[a], youngs_modulus[b]
         na, nb = poisson_ratio[a], poisson_ratio[b]
-        youngs_star = 1.0 / ((1.0 - na * na) / ea + (1.0 - nb * nb) / eb)
-        shear_star = 1.0 / (2.0 * (2.0 - na) * (1.0 + na) / ea + 2.0 * (2.0 - nb) * (1.0 + nb) / eb)
+        youngs_star = effective_youngs_modulus(ea, na, eb, nb)
+        shear_star = effective_shear_modulus(ea, na, eb, nb)
         radius_star = radii[a] * radii[b] / (radii[a] + radii[b])
         mass_star = masses[a] * masses[b] / (masses[a] + masses[b])
         ta, tb = type_id[a], type_id[b]

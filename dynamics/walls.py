@@ -16,8 +16,8 @@ import math
 import numba
 import numpy as np
 
-from .contacts import (check_particles_unchanged, cross, damping_ratio, effective_youngs_modulus, hertz_mindlin_law,
-                       rolling_resistance, row)
+from .contacts import (check_particles_unchanged, cross, damping_ratio, effective_shear_modulus,
+                       effective_youngs_modulus, hertz_mindlin_law, rolling_resistance, row)
 
 
 @numba.njit(cache=True)
@@ -26,8 +26,6 @@ def _wall_forces(touching, normals, overlaps, wall_velocity, velocities, angular
                  friction, rolling, tangential_displacement, dt, forces, moments):
     """Add wall contact forces for the ``touching`` particles; returns the force on the wall (3,)."""
     wall_force = np.zeros(3)
-    wall_compliance = (1.0 - wall_poisson**2) / wall_youngs
-    wall_shear_compliance = 2.0 * (2.0 - wall_poisson) * (1.0 + wall_poisson) / wall_youngs
     for q in range(touching.shape[0]):
         i = touching[q]
         normal = row(normals, q if normals.shape[0] > 1 else 0)
@@ -38,8 +36,8 @@ def _wall_forces(touching, normals, overlaps, wall_velocity, velocities, angular
                              wall_velocity[1] - (velocities[i, 1] + lever * spin[1]),
                              wall_velocity[2] - (velocities[i, 2] + lever * spin[2]))
         e, nu = youngs_modulus[i], poisson_ratio[i]
-        youngs_star = 1.0 / ((1.0 - nu * nu) / e + wall_compliance)
-        shear_star = 1.0 / (2.0 * (2.0 - nu) * (1.0 + nu) / e + wall_shear_compliance)
+        youngs_star = effective_youngs_modulus(e, nu, wall_youngs, wall_poisson)
+        shear_star = effective_shear_modulus(e, nu, wall_youngs, wall_poisson)
         t = type_id[i]
         normal_force, tangential_force, displacement = hertz_mindlin_law(
             overlap, normal, relative_velocity, row(tangential_displacement, i), youngs_star, shear_star,

@@ -127,8 +127,10 @@ def bond_stresses(local_end_forces, radius, area=None, second_moment=None):
     """σ_T,max, σ_C,max and τ_max from local end forces (m, 12) of circular bonds (SPEC 1)."""
     f = np.atleast_2d(local_end_forces)
     r = np.asarray(radius, float)
-    if area is None or second_moment is None:
-        area, second_moment, _ = circular_section(r)
+    if area is None or second_moment is None:      # fill in only what was not given
+        circle_area, circle_moment, _ = circular_section(r)
+        area = circle_area if area is None else area
+        second_moment = circle_moment if second_moment is None else second_moment
     axial = f[:, 6] / area
     bending_a = r * np.hypot(f[:, 4], f[:, 5]) / second_moment
     bending_b = r * np.hypot(f[:, 10], f[:, 11]) / second_moment

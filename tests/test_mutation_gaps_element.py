@@ -53,3 +53,49 @@ def test_bond_stresses_take_the_larger_end_moment_and_add_shear_and_torsion(larg
     # the section may be given instead of derived from r: doubling A and I halves each stress part
     twice = bond_stresses(f[None], r, area=2 * area, second_moment=2 * inertia)
     np.testing.assert_allclose([twice.tensile[0], twice.shear[0]], [s.tensile[0] / 2, s.shear[0] / 2], rtol=1e-12)
+
+
+def test_bond_stresses_use_a_given_area_or_second_moment_alone():
+    """Given only A (or only I), the other comes from the circle; the given one is not dropped."""
+    from bondframe.element import bond_stresses
+    from bondframe.section import circular_section
+
+    r = 0.01
+    area, inertia, _ = circular_section(r)
+    f = np.zeros(12)
+    f[6], f[5], f[11] = 1e3, -8.0, 8.0                          # tension and uniform bending
+    only_area = bond_stresses(f[None], r, area=2 * area)
+    assert only_area.tensile[0] == pytest.approx(1e3 / (2 * area) + 8.0 * r / inertia, rel=1e-12)
+    only_moment = bond_stresses(f[None], r, second_moment=2 * inertia)
+    assert only_moment.tensile[0] == pytest.approx(1e3 / area + 8.0 * r / (2 * inertia), rel=1e-12)
+
+
+def test_oriented_frames_roll_only_the_bonds_given_a_roll():
+    from bondframe.element import bond_frames, oriented_bond_frames
+
+    start = np.zeros((3, 3))
+    end = np.array([[1.0, 0.2, 0.1], [0.0, 1.0, 0.5], [0.3, -0.2, 1.0]])
+    plain = bond_frames(start, end)
+    beta = np.array([0.0, 0.7, -1.1])
+    rolled = oriented_bond_frames(start, end, roll=beta)
+    np.testing.assert_array_equal(rolled[0], plain[0])
+    for k in (1, 2):
+        c, s = np.cos(beta[k]), np.sin(beta[k])
+        np.testing.assert_allclose(rolled[k, 0], plain[k, 0], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(rolled[k, 1], c * plain[k, 1] + s * plain[k, 2], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(rolled[k, 2], -s * plain[k, 1] + c * plain[k, 2], rtol=0, atol=1e-15)
+
+
+def test_oriented_frames_take_a_reference_as_a_list_with_gaps():
+    from bondframe.element import bond_frames, oriented_bond_frames
+
+    start = np.zeros((2, 3))
+    end = np.array([[1.0, 0.2, 0.1], [0.0, 1.0, 0.5]])
+    reference = [[0.0, 0.0, 1.0], [np.nan, np.nan, np.nan]]            # second bond: the default rule
+    frames = oriented_bond_frames(start, end, reference=reference)
+    np.testing.assert_array_equal(frames[1], bond_frames(start, end)[1])
+    x_hat = end[0] / np.linalg.norm(end[0])
+    z_hat = np.cross(x_hat, [0.0, 0.0, 1.0])
+    z_hat /= np.linalg.norm(z_hat)
+    np.testing.assert_allclose(frames[0], [x_hat, np.cross(z_hat, x_hat), z_hat], rtol=0, atol=1e-15)
+    assert frames[0, 1] @ [0.0, 0.0, 1.0] > 0                               # ŷ on the reference's side

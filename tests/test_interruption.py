@@ -99,16 +99,48 @@ def test_a_new_run_into_a_folder_with_a_run_is_refused(full_run, capsys):
     assert "--resume" in capsys.readouterr().err
 
 
-def test_automatic_checkpoints_bound_the_work_a_kill_loses(full_run):
-    """Checkpoints are at most 2 % of the step budget apart (the run is fast, so the 60 s rule never acts)."""
-    saved = json.loads((full_run / "run.json").read_text())
-    summary = json.loads((full_run / "summary.json").read_text())
-    from dynamics.labtests.uniaxial import step_budget
-    from dynamics.scene import parameters_from_mapping
-    budget = step_budget(parameters_from_mapping(saved["parameters"]), summary["time_step_s"])
-    interval = int(np.ceil(output_module.CHECKPOINT_STEP_FRACTION * budget))
-    # one at the start, one per interval, one at the end
-    assert saved["checkpoints"] >= summary["steps"] // interval + 1
+class FakeClock:
+    """perf_counter that advances ``per_step`` seconds per engine step and ``per_write`` per checkpoint."""
+
+    def __init__(self):
+        self.now = 0.0
+
+    def __call__(self):
+        return self.now
+
+
+@pytest.mark.parametrize("expected, per_step, per_write, steps_of_checkpoints", [
+    (1000, 0.001, 0.0, [0, 20, 40, 60, 80, 100]),        # 2 % of the expected steps
+    (10 ** 9, 1.0, 0.0, [0, 60, 120]),                     # 60 s of wall time, whichever comes first
+    (1000, 2.0 ** -7, 2.0 ** -4, [0, 400]),                # never sooner than 50 × the last write (3.125 s)
+])
+def test_the_automatic_checkpoint_rule(tmp_path, monkeypatch, expected, per_step, per_write, steps_of_checkpoints):
+    from dynamics.output import RunOutput
+
+    fake = FakeClock()
+    monkeypatch.setattr(output_module.clock, "perf_counter", fake)
+    written = []
+
+    def save(path, engine, extras=None):
+        written.append(engine.state.step)
+        fake.now += per_write
+
+    monkeypatch.setattr(output_module, "save_checkpoint", save)
+
+    class Stub:                                           # just what RunOutput reads of an engine
+        resumed = False
+
+        class state:
+            step, time = 0, 0.0
+
+    engine = Stub()
+    output = RunOutput(tmp_path, {}, series_every=None, checkpoint_every="auto", expected_steps=expected)
+    output.start(engine)
+    for step in range(1, steps_of_checkpoints[-1] + 1):
+        engine.state.step = step
+        fake.now += per_step
+        output.after_step(engine)
+    assert written == steps_of_checkpoints
 
 
 def test_a_kill_while_writing_a_checkpoint_leaves_the_previous_one_valid(tmp_path, monkeypatch):

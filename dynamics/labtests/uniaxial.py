@@ -232,9 +232,21 @@ def scene_time_step(state, p: SceneParameters):
     return automatic_time_step(state, p.platen_youngs_modulus_pa, p.platen_poisson_ratio)
 
 
+#: Strain at the peak assumed when planning checkpoints: a typical ε_c1 of normal concrete
+#: (Eurocode 2 gives 0.0018–0.0028); the planned length of a test is ``stop_strain_factor`` times it.
+TYPICAL_PEAK_STRAIN = 0.002
+
+
 def step_budget(p: SceneParameters, time_step_s) -> int:
     """Steps a platen test may take in all: 1.2 × max_strain of platen travel at ε̇."""
     return int(np.ceil(1.2 * p.max_strain / (p.strain_rate_per_s * time_step_s)))
+
+
+def expected_steps(p: SceneParameters, time_step_s) -> int:
+    """Steps a platen test is expected to take: to ε = stop_strain_factor × ``TYPICAL_PEAK_STRAIN``
+    (within ``step_budget``); the automatic checkpoints are 2 % of this apart."""
+    planned = int(np.ceil(p.stop_strain_factor * TYPICAL_PEAK_STRAIN / (p.strain_rate_per_s * time_step_s)))
+    return min(planned, step_budget(p, time_step_s))
 
 
 def run_platen_test(specimen, out_dir, *, strain_per_sample=1e-5, checkpoint_every="auto", snapshot_strains=(),
@@ -308,7 +320,7 @@ def run_platen_test(specimen, out_dir, *, strain_per_sample=1e-5, checkpoint_eve
     if resume:
         stop.set_history(histories_of(histories, "stop"))
     output = RunOutput(out, rig.quantities(), series_every=every, checkpoint_every=checkpoint_every, bonds=bonds,
-                       extras={"stop": stop}, expected_steps=budget)
+                       extras={"stop": stop}, expected_steps=expected_steps(p, time_step))
     steps = 0 if stop.reason else budget - state.step
     if max_steps is not None:
         steps = min(steps, int(max_steps))

@@ -179,3 +179,18 @@ def test_the_batch_kernel_returns_the_number_of_bonds_it_broke(parallel):
     assert np.any(~batched.bond_intact[fast] & state.bond_intact[fast])      # a libm-path bond broke too
     np.testing.assert_array_equal(batched.bond_break_mode, reference.bond_break_mode)
     assert batched.bond_break_mode[1] == 2 and np.isnan(batched.bond_break_time[1])
+
+
+@pytest.mark.parametrize("path", ["batch", "batch, fast spin", "reference"])
+def test_an_exact_tension_compression_tie_is_reported_as_tension(path):
+    """Pure bending (no axial increment: F_βx = 0 exactly) with σ_T,max = σ_C,max and equal strengths:
+    both criteria fail with the same ratio, and the kernels name the first in the order tension,
+    compression, shear — on every path alike."""
+    fast = path == "batch, fast spin"
+    stress = probe_stresses("bending", fast)
+    assert stress[0] == stress[1] > 0
+    strengths = np.array([[0.5 * stress[0], 0.5 * stress[0], np.inf]])
+    state = loaded_pair("bending", fast, strengths)
+    assert state.bond_alpha_forces[0, 0] == 0.0
+    run_reference(state) if path == "reference" else run_batch(state)
+    assert state.bond_alpha_forces[0, 0] == 0.0 and state.bond_break_mode[0] == 1

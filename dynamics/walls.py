@@ -337,3 +337,28 @@ class CylinderWall(_Wall):
 
     def _set_position(self, position):
         self.axis_point = position.reshape(3).copy()
+
+
+def mould_walls(container, **material):
+    """The rigid walls of a packing mould (``dynamics.packing.Cylinder`` or ``Box``) for the DEM:
+    the same geometry the packing filled — a ``CylinderWall`` with its base and top planes, or
+    the six faces of the box. ``material``: the walls' keyword arguments (E, ν, restitution, …)."""
+    from .packing import Box, Cylinder
+
+    if isinstance(container, Cylinder):
+        axis = np.zeros(3)
+        axis["xyz".index(container.axis)] = 1.0
+        return [CylinderWall(np.zeros(3), axis, container.radius, name="mould_side", **material),
+                PlaneWall(np.zeros(3), axis, name="mould_base", **material),
+                PlaneWall(container.height * axis, -axis, name="mould_top", **material)]
+    if isinstance(container, Box):
+        lower = np.array([-0.5 * container.lengths[0], -0.5 * container.lengths[1], 0.0])
+        upper = lower + np.asarray(container.lengths)
+        walls = []
+        for k, axis in enumerate("xyz"):
+            normal = np.zeros(3)
+            normal[k] = 1.0
+            walls.append(PlaneWall(np.where(normal > 0, lower, 0.0), normal, name=f"mould_{axis}_low", **material))
+            walls.append(PlaneWall(np.where(normal > 0, upper, 0.0), -normal, name=f"mould_{axis}_high", **material))
+        return walls
+    raise TypeError(f"a mould is a Cylinder or a Box, got {type(container).__name__}")

@@ -8,7 +8,9 @@ from dynamics.engine import Engine
 from dynamics.integrate import kinetic_energy
 from dynamics.state import State
 from dynamics.verify.impacts import hertz_contact_time, sliding_impulse_theory
-from dynamics.walls import CylinderWall, PlaneWall
+from dynamics.packing import Box, Cylinder, pack, wall_overlaps
+from dynamics.scene import REFERENCE_RADII
+from dynamics.walls import CylinderWall, PlaneWall, mould_walls
 from test_contacts import one_step_forces
 
 E_P, NU_P, RHO = 40e9, 0.25, 2700.0
@@ -260,3 +262,22 @@ def test_elastic_frictionless_gas_conserves_energy_and_skin_does_not_change_the_
     drift, coarse_drift = np.ptp(energies) / energies[0], np.ptp(coarse_energies) / coarse_energies[0]
     assert drift < 1e-5                  # total energy (kinetic + Hertz) conserved ...
     assert coarse_drift / drift > 3.0    # ... to second order in Δt
+
+
+@pytest.mark.parametrize("container", [Cylinder(0.012, 0.02, "y"), Cylinder(0.01, 0.03, "z"), Box((0.02, 0.016, 0.025))])
+def test_mould_walls_are_the_geometry_the_packing_filled(container):
+    """Each sphere's deepest penetration into the walls of ``mould_walls`` equals the packing's
+    own wall overlap (``packing.wall_overlaps``), for the spheres that touch a wall; moved
+    outwards, every sphere's overlap grows by the same amount in both."""
+    packing = pack(container, REFERENCE_RADII, seed=3)
+    walls = mould_walls(container)
+    for positions in (packing.positions, packing.positions * 1.05):    # inside, then pushed through the walls
+        reference = wall_overlaps(container, positions, packing.radii)
+        deepest = np.full(len(packing.radii), -np.inf)
+        for wall in walls:
+            touching, _, overlaps = wall._geometry(positions, packing.radii)
+            deepest[touching] = np.maximum(deepest[touching], overlaps)
+        touching = reference > 0
+        np.testing.assert_allclose(deepest[touching], reference[touching], rtol=0, atol=1e-15)
+        assert np.all(np.isinf(deepest[~touching]) | (deepest[~touching] <= 0))
+    assert touching.sum() > 0

@@ -72,7 +72,8 @@ def test_cluster_equals_serial_and_survives_a_killed_worker(tmp_path):
     assert [r["status"] for r in on_cluster] == ["finished", "finished"]
     assert sorted(r["how"] for r in on_cluster) == ["new", "resumed"]
     for a, b in zip(serial, on_cluster):
-        assert comparable(a["summary"]) == comparable(b["summary"]), (b["how"], killed)
+        differ = sorted(k for k in comparable(a["summary"]) if comparable(a["summary"])[k] != comparable(b["summary"]).get(k))
+        assert not differ, (b["how"], killed, differ)
         assert (Path(a["folder"]) / "series.csv").read_bytes() == (Path(b["folder"]) / "series.csv").read_bytes()
     assert not list(runs_dir.glob("*.partial"))
 

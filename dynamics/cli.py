@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 
 from .interrupts import RunInterrupted
-from .scene import PRESETS, check_specimen_for, load_scene_file, parameters_from_mapping, preset
+from .scene import PRESETS, check_specimen_for, load_scene, parameters_from_mapping, preset
 from .studies.cli import add_commands as add_study_commands
 from .timestep import TimeStepError
 
@@ -107,6 +107,11 @@ def _parse_value(text):
 
 def parameters_from_args(args):
     """SceneParameters from --preset / --scene / --set / --seed (later ones win)."""
+    return scene_from_args(args)[0]
+
+
+def scene_from_args(args):
+    """(SceneParameters, Materials or None) from --preset / --scene / --set / --seed (later ones win)."""
     overrides = {}
     for item in args.set:
         if "=" not in item:
@@ -116,8 +121,8 @@ def parameters_from_args(args):
     if args.seed is not None:
         overrides["seed"] = args.seed
     if args.scene:
-        return load_scene_file(args.scene, args.preset, **overrides)
-    return preset(args.preset or getattr(args, "default_preset", "small"), **overrides)
+        return load_scene(args.scene, args.preset, **overrides)
+    return preset(args.preset or getattr(args, "default_preset", "small"), **overrides), None
 
 
 def example_arguments(description, default_out, default_preset, argv=None):
@@ -186,9 +191,12 @@ def _prepare(args):
         what = "a finished" if status == "finished" else "an unfinished"
         raise ValueError(f"{out} already holds {what} run; continue it with --resume, replace it with "
                          "--overwrite, or choose another --out")
-    parameters = parameters_from_args(args)
+    parameters, materials = scene_from_args(args)
     check_specimen_for(args.test, parameters)
     _check_options(args, parameters)
+    if materials is not None and not materials.single and args.test == "impact":
+        raise ValueError("the impact test takes single-material scenes (its sphere is a type of its own)")
+    args.materials = materials
     return out, status, parameters
 
 
@@ -221,7 +229,8 @@ def _run_platen(args):
             return 0
         specimen = None
         if parameters is not None:
-            specimen = build_specimen(parameters, make_packing(parameters, out / "packing.npz"))
+            specimen = build_specimen(parameters, make_packing(parameters, out / "packing.npz"),
+                                      materials=args.materials)
             print(f"{label}: {specimen.fabric['particles']} particles, {specimen.fabric['bonds']} bonds "
                   f"({specimen.fabric['bonds_per_particle_mean']:.2f} per particle), seed {parameters.seed}")
         summary = run_platen_test(specimen, out, strain_per_sample=args.strain_per_sample,

@@ -27,7 +27,7 @@ DEFAULT_QUANTITIES = {
     "intact_bonds": lambda engine: int(engine.state.bond_intact.sum()),
 }
 
-BREAK_LOG_COLUMNS = ("time", "bond", "mode", "x", "y", "z")
+BREAK_LOG_COLUMNS = ("time", "bond", "mode", "x", "y", "z", "pair")
 
 
 def save_checkpoint(path, engine, extras=None):
@@ -61,8 +61,9 @@ def load_checkpoint(path):
 
 
 def write_vtu(path, state):
-    """Particles as vertices (radius, velocity, angular velocity) and bonds as lines
-    (intact, break mode, tensile/compressive/shear stress [Pa]) in one VTU file (meshio)."""
+    """Particles as vertices (radius, velocity, angular velocity, type_id) and bonds as lines
+    (intact, break mode, tensile/compressive/shear stress [Pa], the material types type_a ≤ type_b
+    of the bond's particles) in one VTU file (meshio)."""
     import meshio
 
     from bondframe.element import bond_stresses
@@ -74,6 +75,9 @@ def write_vtu(path, state):
                  "compressive_stress": [np.zeros(n)], "shear_stress": [np.zeros(n)]}
     if m:
         cells.append(("line", state.bonds))
+        kinds = np.sort(np.asarray(state.type_id)[state.bonds], axis=1)     # the bond's pair of material types
+        cell_data["type_a"] = [np.zeros(n), kinds[:, 0].astype(float)]
+        cell_data["type_b"] = [np.zeros(n), kinds[:, 1].astype(float)]
         for name, values in zip(("intact", "break_mode", "tensile_stress", "compressive_stress", "shear_stress"),
                                 (state.bond_intact, state.bond_break_mode, *stresses)):
             cell_data[name].append(np.asarray(values, float))
@@ -122,7 +126,7 @@ class RunOutput:
     """
 
     def __init__(self, directory, quantities=None, series_every=100, snapshot_every=None,
-                 checkpoint_every=None, bonds=None, extras=None, expected_steps=None):
+                 checkpoint_every=None, bonds=None, extras=None, expected_steps=None, bond_labels=None):
         self.directory = Path(directory)
         self.quantities = dict(DEFAULT_QUANTITIES if quantities is None else quantities)
         self.series_every = series_every
@@ -139,6 +143,7 @@ class RunOutput:
                              f"got {checkpoint_every!r}")
         self.checkpoint_every = checkpoint_every
         self.bonds = bonds
+        self.bond_labels = bond_labels          # (m,) the material pair of each bond, for breakage.csv
         self.extras = dict(extras or {})
         self.checkpoints_written = 0
         self.checkpoint_seconds = 0.0          #: wall time spent writing checkpoints
@@ -200,7 +205,8 @@ class RunOutput:
         with open(self.directory / "breakage.csv", "a", newline="") as handle:
             writer = csv.writer(handle)
             for time, bond, mode, x, y, z in new:
-                writer.writerow([repr(time), bond, BREAK_MODES[mode], repr(x), repr(y), repr(z)])
+                pair = "" if self.bond_labels is None else self.bond_labels[bond]
+                writer.writerow([repr(time), bond, BREAK_MODES[mode], repr(x), repr(y), repr(z), pair])
         self._events_written += len(new)
 
     def after_step(self, engine):
@@ -250,7 +256,7 @@ def read_series(directory) -> dict:
 
 
 def read_breakage_log(directory) -> list:
-    """``breakage.csv`` as a list of (time, bond, mode name, x, y, z)."""
+    """``breakage.csv`` as a list of (time, bond, mode name, x, y, z[, material pair])."""
     with open(Path(directory) / "breakage.csv", newline="") as handle:
         rows = list(csv.reader(handle))[1:]
-    return [(float(t), int(b), mode, float(x), float(y), float(z)) for t, b, mode, x, y, z in rows]
+    return [(float(t), int(b), mode, float(x), float(y), float(z), *rest) for t, b, mode, x, y, z, *rest in rows]

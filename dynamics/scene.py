@@ -26,6 +26,7 @@ import numpy as np
 
 from .bonds import attach_bonds
 from .fabric import bond_statistics, create_bonds
+from .materials import Materials, check_pairs_defined, materials_from_tables
 from .packing import Box, Cylinder, Packing, UniformRadii, pack
 from .state import State
 from .strengths import bond_strengths
@@ -227,10 +228,23 @@ def parameters_from_mapping(values: dict, base: SceneParameters | None = None, s
     return replace(base or SceneParameters(), **typed)
 
 
+MATERIAL_TABLES = ("materials", "bonds", "regions")
+
+
 def load_scene_file(path, base_preset=None, **overrides) -> SceneParameters:
     """Parameters from a JSON (``.json``) or TOML (``.toml``) scene file: flat keys of
     ``SceneParameters``, optionally ``preset = "small"`` as the starting point (or
-    ``base_preset``; naming a preset in both places is an error)."""
+    ``base_preset``; naming a preset in both places is an error). A file with material tables
+    needs ``load_scene``."""
+    parameters, materials = load_scene(path, base_preset, **overrides)
+    if not materials.single:
+        raise ValueError(f"scene file {path} defines several materials: read it with load_scene")
+    return parameters
+
+
+def load_scene(path, base_preset=None, **overrides):
+    """(``SceneParameters``, ``dynamics.materials.Materials``) of a scene file: the flat keys as in
+    ``load_scene_file``, plus the optional ``materials``, ``bonds`` and ``regions`` tables."""
     path = Path(path)
     try:
         text = path.read_text()
@@ -260,7 +274,9 @@ def load_scene_file(path, base_preset=None, **overrides) -> SceneParameters:
                          "given too; name the preset in one place")
     name = values.pop("preset", base_preset)
     base = preset(name) if name is not None else SceneParameters()
-    return parameters_from_mapping({**values, **overrides}, base, source=f"scene file {path}")
+    tables = {key: values.pop(key) for key in MATERIAL_TABLES if key in values}
+    parameters = parameters_from_mapping({**values, **overrides}, base, source=f"scene file {path}")
+    return parameters, materials_from_tables(parameters, source=f"scene file {path}", **tables)
 
 
 # ----------------------------------------------------------------------------- building
@@ -306,11 +322,16 @@ class Specimen:
     packing: Packing
     parameters: SceneParameters
     fabric: dict = field(default_factory=dict)
+    materials: Materials | None = None      #: the material types (None: the single material of ``parameters``)
 
 
-def build_specimen(p: SceneParameters, packing: Packing | None = None, type_id=0) -> Specimen:
-    """Particles of ``packing`` (made from ``p`` if None) with the bond fabric and strengths of ``p``."""
+def build_specimen(p: SceneParameters, packing: Packing | None = None, type_id=0, materials=None) -> Specimen:
+    """Particles of ``packing`` (made from ``p`` if None) with the bond fabric and strengths of ``p``,
+    or of ``materials`` (``dynamics.materials.Materials``: types by region, parameters per type
+    and per bonded pair of types)."""
     packing = make_packing(p) if packing is None else packing
+    if materials is not None and not materials.single:
+        return _build_multi_material(p, packing, materials)
     positions, radii = np.asarray(packing.positions, float), np.asarray(packing.radii, float)
     masses = p.mass_scaling * p.density_kg_m3 * 4.0 / 3.0 * np.pi * radii**3
     state = State.from_particles(positions, radii, p.density_kg_m3, p.particle_youngs_modulus_pa,
@@ -321,9 +342,50 @@ def build_specimen(p: SceneParameters, packing: Packing | None = None, type_id=0
                                p.bond_shear_variation, seed=p.seed, method=p.strength_distribution)
     attach_bonds(state, pairs, p.bond_youngs_modulus_pa, p.bond_poisson_ratio, radius=bond_radii,
                  shear_factor=p.bond_shear_factor, strengths=strengths)
+    return Specimen(state, packing, p, _fabric(positions, radii, pairs, packing))
+
+
+def _fabric(positions, radii, pairs, packing) -> dict:
     fabric = bond_statistics(positions, pairs)
     fabric["particles"] = int(len(radii))
     fabric["porosity"] = packing.stats.get("porosity")
     fabric["radius_mean_m"] = float(radii.mean())
     fabric["dispersion_factor"] = float((radii.max() - radii.min()) / radii.mean())
-    return Specimen(state, packing, p, fabric)
+    return fabric
+
+
+def _build_multi_material(p: SceneParameters, packing: Packing, materials: Materials) -> Specimen:
+    """``build_specimen`` with material types: each particle's type from the regions, its density,
+    E and ν from its material; bonds of each defined pair with that pair's parameters and λ, the
+    strengths of each pair drawn from its own stream of the seed (SeedSequence((seed, a, b)))."""
+    positions, radii = np.asarray(packing.positions, float), np.asarray(packing.radii, float)
+    type_id = materials.type_ids(positions)
+    density = materials.per_particle("density_kg_m3", type_id)
+    masses = p.mass_scaling * density * 4.0 / 3.0 * np.pi * radii**3
+    state = State.from_particles(positions, radii, density, materials.per_particle("youngs_modulus_pa", type_id),
+                                 materials.per_particle("poisson_ratio", type_id), masses=masses, type_id=type_id)
+    within, _ = create_bonds(positions, radii, p.contact_radius_multiplier)
+    check_pairs_defined(materials, type_id[within])
+    bonded = [pair for pair, values in materials.bond.items() if values is not None]
+    pairs, base_radii = create_bonds(positions, radii, p.contact_radius_multiplier, 1.0, type_id, bonded)
+    kinds = np.sort(type_id[pairs], axis=1)
+    columns = {key: np.empty(len(pairs)) for key in ("youngs_modulus_pa", "poisson_ratio", "shear_factor",
+                                                        "radius_multiplier")}
+    strengths = np.empty((len(pairs), 3))
+    for a, b in bonded:
+        these = np.flatnonzero((kinds[:, 0] == a) & (kinds[:, 1] == b))
+        values = materials.bond[(a, b)]
+        for key in columns:
+            columns[key][these] = values[key]
+        strengths[these] = bond_strengths(
+            len(these), values["tensile_strength_pa"], values["compressive_strength_pa"], values["shear_strength_pa"],
+            values["tensile_variation"], values["compressive_variation"], values["shear_variation"],
+            seed=np.random.SeedSequence((p.seed, a, b)), method=p.strength_distribution).as_columns()
+    attach_bonds(state, pairs, columns["youngs_modulus_pa"], columns["poisson_ratio"],
+                 radius=columns["radius_multiplier"] * base_radii, shear_factor=columns["shear_factor"],
+                 strengths=strengths)
+    fabric = _fabric(positions, radii, pairs, packing)
+    fabric["particles_by_material"] = {name: int(np.count_nonzero(type_id == t)) for t, name in enumerate(materials.names)}
+    fabric["bonds_by_pair"] = {materials.pair_name(a, b): int(np.count_nonzero((kinds[:, 0] == a) & (kinds[:, 1] == b)))
+                               for a, b in bonded}
+    return Specimen(state, packing, p, fabric, materials)

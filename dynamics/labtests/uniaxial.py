@@ -31,6 +31,7 @@ from ..contacts import ContactParameters, HertzMindlinContacts
 from ..damping import CundallDamping
 from ..engine import Engine
 from ..integrate import Gravity, kinetic_energy
+from ..materials import Materials
 from ..measurements import (axial_strain, bulk_properties, choose_radial_pairs, choose_surface_band, damage_per_particle,
                             lateral_strain, mean_pair_distance)
 from ..output import (RunOutput, histories_of, load_checkpoint, read_series, run_status, write_json_atomic,
@@ -71,14 +72,18 @@ def make_platens(state, p: SceneParameters, height_m=None):
     return bottom, top, height
 
 
-def physics_components(state, p: SceneParameters, walls=(), parallel=None):
+def physics_components(state, p: SceneParameters, walls=(), parallel=None, materials=None):
     """Bonds, Hertz–Mindlin contacts, the walls and, when asked for, gravity and Cundall damping.
 
-    ``parallel``: threaded bond kernels (None: ``BondForces`` decides by the bond count).
+    ``parallel``: threaded bond kernels (None: ``BondForces`` decides by the bond count);
+    ``materials``: contact parameters by type pair (``Materials.contact_tables``) instead of ``p``'s.
     """
     bonds = BondForces(state, parallel=parallel)
-    contacts = HertzMindlinContacts(ContactParameters(p.particle_restitution, p.particle_sliding_friction,
-                                                      p.particle_rolling_friction))
+    if materials is not None and not materials.single:
+        parameters = ContactParameters(*materials.contact_tables())
+    else:
+        parameters = ContactParameters(p.particle_restitution, p.particle_sliding_friction, p.particle_rolling_friction)
+    contacts = HertzMindlinContacts(parameters)
     components = [bonds, contacts, *walls]
     if p.gravity_m_s2:
         components.append(Gravity((0.0, 0.0, -p.gravity_m_s2)))
@@ -237,6 +242,24 @@ def scene_time_step(state, p: SceneParameters):
 TYPICAL_PEAK_STRAIN = 0.002
 
 
+def bond_pair_labels(state, materials=None) -> np.ndarray:
+    """(m,) the pair of materials of each bond, e.g. "concrete-frp" (all "concrete-concrete" for one material)."""
+    if materials is None or materials.single:
+        return np.full(state.n_bonds, "concrete-concrete")
+    names = {pair: materials.pair_name(*pair) for pair in materials.bond}
+    kinds = np.sort(state.type_id[state.bonds], axis=1)
+    return np.array([names[(int(a), int(b))] for a, b in kinds]) if state.n_bonds else np.zeros(0, str)
+
+
+def broken_by_pair(state, labels) -> dict:
+    """{pair: {tension, compression, shear: count}} of the broken bonds."""
+    out = {}
+    for name in sorted(set(labels.tolist())):
+        modes = np.bincount(state.bond_break_mode[labels == name], minlength=4)
+        out[name] = {"tension": int(modes[1]), "compression": int(modes[2]), "shear": int(modes[3])}
+    return out
+
+
 def step_budget(p: SceneParameters, time_step_s) -> int:
     """Steps a platen test may take in all: 1.2 × max_strain of platen travel at ε̇."""
     return int(np.ceil(1.2 * p.max_strain / (p.strain_rate_per_s * time_step_s)))
@@ -275,15 +298,16 @@ def run_platen_test(specimen, out_dir, *, strain_per_sample=1e-5, checkpoint_eve
         p = parameters_from_mapping(saved["parameters"])
         state, histories, time_step = load_checkpoint(out / "checkpoint.npz")
         fabric, layout, label = saved["fabric"], saved["layout"], saved["label"]
+        materials = Materials.from_dict(saved["materials"]) if saved.get("materials") else None
         seconds_before = saved.get("run_seconds", 0.0)
     else:
-        p, state = specimen.parameters, specimen.state
+        p, state, materials = specimen.parameters, specimen.state, specimen.materials
         check_specimen_for(label, p)
         histories, fabric = None, specimen.fabric
         time_step, bound = scene_time_step(state, p)
         seconds_before = 0.0
     bottom, top, height = make_platens(state, p, layout["height_m"] if resume else None)
-    components, bonds, contacts = physics_components(state, p, (bottom, top), parallel)
+    components, bonds, contacts = physics_components(state, p, (bottom, top), parallel, materials)
     engine = Engine(state, components, time_step, histories=histories, stability_bound=None if resume else bound)
     if resume:
         surface = layout.get("surface_particles")
@@ -300,7 +324,8 @@ def run_platen_test(specimen, out_dir, *, strain_per_sample=1e-5, checkpoint_eve
                         surface, None if surface is None else state.positions[surface])
         every = sample_interval(p, strain_per_sample, time_step)
         saved = {"label": label, "parameters": p.as_dict(), "fabric": fabric, "layout": rig.layout(),
-                 "initial_bonds": int(state.n_bonds), "sample_every": every, "finished": False}
+                 "initial_bonds": int(state.n_bonds), "sample_every": every, "finished": False,
+                 "materials": None if materials is None or materials.single else materials.as_dict()}
         write_json_atomic(run_file, saved)
         write_vtu(out / "snapshot_start.vtu", state)
         np.savez_compressed(out / "initial_fabric.npz", positions=state.positions, bonds=state.bonds)
@@ -319,7 +344,9 @@ def run_platen_test(specimen, out_dir, *, strain_per_sample=1e-5, checkpoint_eve
     stop = DescendingBranchStop(rig, every, bar, snapshot_strains, snapshot)
     if resume:
         stop.set_history(histories_of(histories, "stop"))
+    labels = bond_pair_labels(state, materials)
     output = RunOutput(out, rig.quantities(), series_every=every, checkpoint_every=checkpoint_every, bonds=bonds,
+                       bond_labels=labels,
                        extras={"stop": stop}, expected_steps=expected_steps(p, time_step))
     steps = 0 if stop.reason else budget - state.step
     if max_steps is not None:
@@ -344,6 +371,7 @@ def run_platen_test(specimen, out_dir, *, strain_per_sample=1e-5, checkpoint_eve
         at_peak.bond_break_mode = stop.peak_state["bond_break_mode"]
         write_vtu(out / "snapshot_peak.vtu", at_peak)
     summary = summarise(out, p, fabric, state, engine, seconds, stop.reason or "step limit reached", label)
+    summary["broken_bonds_by_pair"] = broken_by_pair(state, labels)
     if p.shape == "disc":
         from .brazilian import splitting_values
         summary.update(splitting_values(read_series(out), p))

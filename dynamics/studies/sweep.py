@@ -16,7 +16,6 @@ from __future__ import annotations
 import csv
 import difflib
 import itertools
-import json
 import math
 import os
 from dataclasses import dataclass, field, fields, replace

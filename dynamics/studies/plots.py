@@ -47,14 +47,14 @@ def matrix_figure(matrix, path, title="Sign of influence"):
     plt = _pyplot()
     inputs = list(matrix)
     outputs = list(OUTPUTS)
-    figure, ax = plt.subplots(figsize=(1.4 * len(outputs) + 3.2, 0.45 * len(inputs) + 1.2))
+    figure, ax = plt.subplots(figsize=(1.2 * len(outputs) + 3.2, 0.32 * (len(inputs) + 1) + 0.6))
     ax.set_axis_off()
     cells = [[matrix[i][o]["symbol"] for o in outputs] for i in inputs]
     colours = [[CELL_COLOURS.get(c, "#ffffff") for c in row] for row in cells]
     table = ax.table(cellText=cells, cellColours=colours, rowLabels=inputs,
-                     colLabels=[SHORT_NAMES[o] for o in outputs], loc="center", cellLoc="center")
-    table.scale(1.0, 1.4)
-    table.set_fontsize(11)
+                     colLabels=[SHORT_NAMES[o] for o in outputs], cellLoc="center", bbox=[0.0, 0.0, 1.0, 1.0])
+    table.auto_set_font_size(False)
+    table.set_fontsize(10)
     ax.set_title(f"{title}\n↑ ↓: slope beyond t(0.975) standard errors of the seed scatter; ×: within it",
                  fontsize=9)
     figure.savefig(path, dpi=110, bbox_inches="tight")

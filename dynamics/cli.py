@@ -88,6 +88,7 @@ def add_commands(subparsers):
     parser.add_argument("--sphere-radius", type=_number(float, 0.0), default=0.010, help="steel sphere radius [m]")
     parser.add_argument("--duration", type=_number(float, 0.0), default=None, help="simulated time per impact [s]")
     parser.set_defaults(handler=impact_command, test="impact")
+    _frp_shear_parser(subparsers)
     add_study_commands(subparsers)  # bondframe sweep, bondframe calibrate (dynamics/studies)
 
 
@@ -301,6 +302,108 @@ def impact_command(args):
     for row in rows:
         print(f"  v = {row['speed_m_s']:5.1f} m/s: {row['broken_bonds']} broken bonds "
               f"({100 * row['broken_fraction']:.1f} %), {row['fragments']} fragments")
+    return 0
+
+
+def _frp_shear_parser(subparsers):
+    """``bondframe frp-shear``: the options of ``dynamics.labtests.frp_shear.FrpShearGeometry``."""
+    from .labtests.frp_shear import FrpShearGeometry
+
+    parser = subparsers.add_parser("frp-shear", help="single-shear test of an FRP strip bonded to a concrete prism",
+                                   description="near-end supported single-shear test of an FRP strip bonded to the "
+                                               "top face of a concrete prism; P_u against Chen & Teng (2001)")
+    _common(parser, "small")
+    defaults = FrpShearGeometry()
+    positive, at_least_zero = _number(float, 0.0), _number(float, 0.0, strict=False)
+    for option, key, kind, help_text in (
+            ("--prism-length", "prism_length_m", positive, "prism length along the strip [m]"),
+            ("--prism-width", "prism_width_m", positive, "prism width b_c [m]"),
+            ("--prism-height", "prism_height_m", positive, "prism height [m]"),
+            ("--strip-width", "strip_width_m", positive, "strip width b_f [m] (a whole number of spheres)"),
+            ("--strip-particle-radius", "strip_particle_radius_m", positive,
+             "radius r_f of the strip spheres [m]; the strip is t_f = 2 r_f thick"),
+            ("--bonded-length", "bonded_length_m", positive, "bonded length L [m] (a whole number of rows)"),
+            ("--unbonded-length", "unbonded_length_m", at_least_zero,
+             "unbonded zone next to the loaded edge [m]"),
+            ("--grip-rows", "grip_rows", _number(int, 1, strict=False), "rows of the strip beyond the prism pulled"),
+            ("--axial-rigidity", "axial_rigidity_n_per_m", positive, "E_f t_f of the strip [N/m]"),
+            ("--strip-density", "strip_density_kg_m3", positive, "density of the strip spheres [kg/m³]"),
+            ("--interface-strength-factor", "interface_strength_factor", positive,
+             "strengths of the concrete-frp bonds / those of the concrete-concrete bonds"),
+            ("--pull-speed", "pull_speed_m_s", positive, "speed of the grip [m/s]"),
+            ("--max-pull", "max_pull_m", positive, "largest grip travel [m]"),
+            ("--stop-load-fraction", "stop_load_fraction", positive, "stop once P <= this x P_u after the peak")):
+        parser.add_argument(option, dest=key, type=kind, default=getattr(defaults, key),
+                            help=f"{help_text} (default {getattr(defaults, key):g})")
+    strength = parser.add_mutually_exclusive_group()
+    strength.add_argument("--concrete-strength-pa", type=positive, default=None,
+                          help="f_c' of the concrete for Chen & Teng [Pa] (default 36e6: a uniaxial run of preset "
+                               "small, seed 0)")
+    strength.add_argument("--uniaxial-summary", default=None, metavar="SUMMARY_JSON",
+                          help="take f_c' from the summary.json of a uniaxial run of the same concrete")
+    parser.add_argument("--pull-per-sample", type=positive, default=2e-6,
+                        help="grip travel between two rows of series.csv [m] (default 2e-6)")
+    parser.set_defaults(handler=frp_shear_command, test="frp-shear")
+
+
+def _concrete_strength(args) -> float:
+    """f_c' [Pa] from --concrete-strength-pa, --uniaxial-summary or the default."""
+    from .labtests.frp_shear import SMALL_PRESET_STRENGTH_PA
+
+    if args.uniaxial_summary is None:
+        return SMALL_PRESET_STRENGTH_PA if args.concrete_strength_pa is None else args.concrete_strength_pa
+    path = Path(args.uniaxial_summary)
+    try:
+        value = json.loads(path.read_text()).get("compressive_strength_pa")
+    except (OSError, json.JSONDecodeError, AttributeError) as error:
+        raise ValueError(f"--uniaxial-summary {path}: not a readable summary.json ({error})") from None
+    if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+        raise ValueError(f"--uniaxial-summary {path}: no positive compressive_strength_pa in it")
+    return float(value)
+
+
+def frp_shear_command(args):
+    from .labtests.frp_shear import (FrpShearGeometry, build_frp_specimen, concrete_packing, format_summary,
+                                     frp_shear_figures, run_frp_shear)
+
+    try:
+        out, status, parameters = _prepare(args)
+        if status == "finished" and args.resume:
+            summary = json.loads((out / "summary.json").read_text())
+            print(f"frp-shear: the run in {out} already finished ({summary['steps']} steps, "
+                  f"{summary['stop_reason']}); nothing to do")
+            print(format_summary(summary))
+            return 0
+        geometry = specimen = None
+        f_c = None
+        if parameters is not None:
+            if args.materials is not None and not args.materials.single:
+                raise ValueError("frp-shear builds its own materials (concrete, frp, frp_free): give a "
+                                 "single-material scene")
+            f_c = _concrete_strength(args)
+            keys = [name for name in FrpShearGeometry.__dataclass_fields__]
+            geometry = FrpShearGeometry(**{key: getattr(args, key) for key in keys})
+            specimen = build_frp_specimen(parameters, geometry, concrete_packing(parameters, geometry,
+                                                                                 out / "packing.npz"))
+            strip = specimen.fabric["strip"]
+            print(f"frp-shear: {specimen.fabric['particles']} particles ({specimen.fabric['concrete_particles']} "
+                  f"concrete), {specimen.fabric['bonds']} bonds {specimen.fabric['bonds_by_pair']}, strip "
+                  f"{1e3 * strip['strip_width_m']:g} x {1e3 * strip['strip_thickness_m']:g} mm, bonded "
+                  f"{1e3 * strip['bonded_length_m']:g} mm, seed {parameters.seed}")
+        summary = run_frp_shear(parameters, geometry, out, f_c_pa=f_c if f_c is not None else float("nan"),
+                                pull_per_sample_m=args.pull_per_sample, checkpoint_every=args.checkpoint_every,
+                                progress=not args.no_progress, resume=args.resume,
+                                parallel=False if args.serial else None, specimen=specimen)
+    except TimeStepError as error:
+        return _fail(_time_step_message(error))
+    except (ValueError, FileNotFoundError) as error:
+        return _fail(error)
+    except KeyboardInterrupt as error:
+        return _interrupted(error, args.out)
+    if not args.no_plots:
+        frp_shear_figures(out)
+    print(format_summary(summary))
+    print(f"results in {out}/ (summary.json, series.csv, breakage.csv, *.vtu, *.png)")
     return 0
 
 

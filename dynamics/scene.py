@@ -169,6 +169,7 @@ SPECIMEN_FOR_TEST = {
     "uniaxial": ("a cylinder (shape 'cylinder', axis z)", lambda p: p.shape == "cylinder"),
     "cube": ("a cube (shape 'prism' with diameter_m = height_m)", _is_cube),
     "brazilian": ("a disc (shape 'disc', axis y)", lambda p: p.shape == "disc"),
+    "frp-shear": ("a concrete scene (the prism's size comes from the frp-shear options)", lambda p: True),
     "impact": ("a flat cylinder (shape 'cylinder', axis z, height_m < diameter_m)",
                lambda p: p.shape == "cylinder" and p.height_m < p.diameter_m),
 }

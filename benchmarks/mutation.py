@@ -412,6 +412,8 @@ def main(argv=None):
     parser.add_argument("--output", help="write the JSON here too")
     parser.add_argument("--only", help="run just these mutant keys (comma-separated, as in the JSON), e.g. to "
                                        "rerun timed-out mutants with a longer --timeout")
+    parser.add_argument("--revision", help="copy this git revision (e.g. HEAD) instead of the working tree, so that "
+                                           "others' uncommitted edits do not enter the run")
     parser.add_argument("--list", action="store_true", help="print the sampled mutants and stop")
     parser.add_argument("--keep", action="store_true", help="keep the temporary copies (for debugging)")
     parser.add_argument("--rescore", action="store_true",
@@ -424,13 +426,19 @@ def main(argv=None):
     path = ROOT / module
     if not path.is_file():
         parser.error(f"no such module file: {module}")
+    snapshot = None
+    if args.revision:           # the committed tree, unpacked once; the mutants come from its module
+        snapshot = Path(tempfile.mkdtemp(prefix="mutation-revision-"))
+        archive = subprocess.run(["git", "archive", args.revision], cwd=ROOT, capture_output=True, check=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(snapshot)], input=archive, check=True)
+        path = snapshot / module
     functions = args.functions.split(",") if args.functions else (
         None if args.all_functions else DEFAULT_FUNCTIONS.get(module))
     lines = _parse_lines(args.lines) if args.lines else None
     tests = args.tests.split(",") if args.tests else DEFAULT_TESTS.get(module)
     if not tests:
         parser.error(f"no default tests for {module}: pass --tests")
-    tests = [t for t in tests if (ROOT / t).is_file()]
+    tests = [t for t in tests if ((snapshot or ROOT) / t).is_file()]
     population = list_mutants(path, module, functions, lines)
     rng = random.Random(args.seed)
     sample = population if args.sample >= len(population) else rng.sample(population, args.sample)
@@ -445,13 +453,17 @@ def main(argv=None):
         for m in sample:
             print(f"{m.line}:{m.col} [{m.function}] {m.operator}: {m.original!r} -> {m.text!r}")
         print(f"{len(sample)} of {len(population)} mutants")
+        if snapshot:
+            shutil.rmtree(snapshot, ignore_errors=True)
         return 0
     equivalent = json.loads(EQUIVALENT_FILE.read_text()) if EQUIVALENT_FILE.is_file() else {}
 
     signal.signal(signal.SIGTERM, lambda *_: sys.exit("terminated"))       # so that the copies are removed
     work = Path(tempfile.mkdtemp(prefix="mutation-"))
     base = work / "base"
-    shutil.copytree(ROOT, base, ignore=COPY_IGNORE)
+    shutil.copytree(snapshot or ROOT, base, ignore=COPY_IGNORE)
+    if snapshot:
+        shutil.rmtree(snapshot, ignore_errors=True)
     source = (base / module).read_bytes()
     affected = dependents(base, module)
     print(f"{module}: {len(sample)} of {len(population)} mutants; tests {tests}; caches dropped for {affected}",
@@ -483,9 +495,10 @@ def main(argv=None):
         if not args.keep:
             shutil.rmtree(work, ignore_errors=True)
 
-    commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
-    dirty = bool(subprocess.run(["git", "status", "--porcelain", "--", module], cwd=ROOT, capture_output=True,
-                                text=True).stdout.strip())
+    commit = subprocess.run(["git", "rev-parse", args.revision or "HEAD"], cwd=ROOT, capture_output=True,
+                            text=True).stdout.strip()
+    dirty = False if args.revision else bool(subprocess.run(
+        ["git", "status", "--porcelain", "--", module], cwd=ROOT, capture_output=True, text=True).stdout.strip())
     report = {
         "machine": machine(), "module": module, "commit": commit, "module_uncommitted_changes": dirty,
         "functions": functions, "lines": args.lines, "tests": tests, "seed": args.seed,

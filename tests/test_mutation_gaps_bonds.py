@@ -194,3 +194,23 @@ def test_an_exact_tension_compression_tie_is_reported_as_tension(path):
     assert state.bond_alpha_forces[0, 0] == 0.0
     run_reference(state) if path == "reference" else run_batch(state)
     assert state.bond_alpha_forces[0, 0] == 0.0 and state.bond_break_mode[0] == 1
+
+
+@pytest.mark.parametrize("path", ["batch", "batch, fast spin", "reference"])
+def test_bonds_that_are_not_breakable_never_break(path):
+    """breakable=False: no strength is checked, even a 1 Pa one far below every stress."""
+    fast = path == "batch, fast spin"
+    state = loaded_pair("tension and twist", fast, np.full((1, 3), 1.0))
+    if path == "reference":
+        coefficients = failure_coefficients(state.bond_radii, state.bond_strengths)
+        broken = bond_kernels.update_bonds_one_by_one(
+            state.positions, state.velocities, state.angular_velocities, 1.0, state.bonds, state.bond_intact,
+            state.bond_axes, state.bond_alpha_forces, state.bond_stiffness_terms, True, False, coefficients,
+            0.0, state.bond_break_time, state.bond_break_mode, np.zeros((2, 6)))
+        assert broken == 0
+    else:
+        component = BondForces(state, breakable=False)
+        component.add_forces(state, 1.0, np.zeros((2, 3)), np.zeros((2, 3)))
+        assert component.break_events == []
+    assert state.bond_intact[0] and state.bond_break_mode[0] == 0
+    assert np.abs(state.bond_alpha_forces[0]).max() > 0

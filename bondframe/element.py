@@ -14,6 +14,58 @@ import numpy as np
 from .section import circular_section, resolve_shear_factor, shear_modulus, shear_parameter
 
 
+#: The distinct stiffness terms of a Timoshenko bond, by column of ``stiffness_terms``: axial EA/L,
+#: torsion GJ/L, then 12c/L³, 6c/L², (4+Φ)c/L, (2−Φ)c/L for bending in x–y (I_z, columns 2–5)
+#: and in x–z (I_y, columns 6–9), c = E I/(1+Φ), Φ = 12 E I f_s/(G A L²).
+STIFFNESS_TERMS = ("EA/L", "GJ/L", "12c/L³ (xy)", "6c/L² (xy)", "(4+Φ)c/L (xy)", "(2−Φ)c/L (xy)",
+                   "12c/L³ (xz)", "6c/L² (xz)", "(4+Φ)c/L (xz)", "(2−Φ)c/L (xz)")
+
+#: Every nonzero of the upper triangle of the local K (SPEC 1): (row, column, term, sign). The one
+#: copy of the entries and their signs; the lower triangle mirrors it.
+STIFFNESS_ENTRIES = (
+    (0, 0, 0, 1), (6, 6, 0, 1), (0, 6, 0, -1),                               # axial
+    (3, 3, 1, 1), (9, 9, 1, 1), (3, 9, 1, -1),                               # torsion
+    (1, 1, 2, 1), (7, 7, 2, 1), (1, 7, 2, -1),                               # x–y: d_y (1, 7), θ_z (5, 11)
+    (1, 5, 3, 1), (1, 11, 3, 1), (5, 7, 3, -1), (7, 11, 3, -1),
+    (5, 5, 4, 1), (11, 11, 4, 1), (5, 11, 5, 1),
+    (2, 2, 6, 1), (8, 8, 6, 1), (2, 8, 6, -1),                               # x–z: d_z (2, 8), θ_y (4, 10)
+    (2, 4, 7, -1), (2, 10, 7, -1), (4, 8, 7, 1), (8, 10, 7, 1),              # (coupling signs flipped)
+    (4, 4, 8, 1), (10, 10, 8, 1), (4, 10, 9, 1),
+)
+
+
+def stiffness_terms(length, area, second_moment_y, second_moment_z, torsion_constant, youngs_modulus,
+                    shear_modulus_, shear_factor=10.0 / 9.0):
+    """The ten terms (m, 10) of ``STIFFNESS_TERMS`` in SI units (SPEC 1); arguments scalars or (m,)."""
+    L, A, Iy, Iz, J, E, G, fs = np.broadcast_arrays(
+        *(np.asarray(v, float) for v in (length, area, second_moment_y, second_moment_z,
+                                         torsion_constant, youngs_modulus, shear_modulus_, shear_factor))
+    )
+    L, A, Iy, Iz, J, E, G, fs = (np.atleast_1d(v) for v in (L, A, Iy, Iz, J, E, G, fs))
+    columns = [E * A / L, G * J / L]
+    for second_moment in (Iz, Iy):
+        phi = shear_parameter(E, second_moment, fs, G, A, L)
+        c = E * second_moment / (1.0 + phi)
+        columns += [12 * c / L**3, 6 * c / L**2, (4 + phi) * c / L, (2 - phi) * c / L]
+    return np.stack(columns, axis=1)
+
+
+def stiffness_from_terms(terms):
+    """The local matrices K (m, 12, 12) from their terms: (m, 10), or (m, 6) for a circular bond
+    whose two bending planes are alike (columns 2–5 stand for both)."""
+    terms = np.atleast_2d(np.asarray(terms, float))
+    if terms.shape[1] == 6:
+        terms = np.concatenate([terms, terms[:, 2:]], axis=1)
+    if terms.shape[1] != len(STIFFNESS_TERMS):
+        raise ValueError(f"stiffness terms must have 6 or 10 columns, got {terms.shape[1]}")
+    K = np.zeros((terms.shape[0], 12, 12))
+    for row, column, term, sign in STIFFNESS_ENTRIES:
+        value = terms[:, term] if sign > 0 else -terms[:, term]
+        K[:, row, column] = value
+        K[:, column, row] = value
+    return K
+
+
 def bond_local_stiffness(
     length,
     area,
@@ -29,39 +81,21 @@ def bond_local_stiffness(
     With Φ = 12 E I f_s/(G A L²) and c = E I/(1+Φ) for each bending plane:
     axial EA/L, torsion GJ/L, bending 12c/L³, 6c/L², (4+Φ)c/L, (2−Φ)c/L.
     Bending in the x–y plane (d_y, θ_z) uses I_z, in the x–z plane (d_z, θ_y) I_y.
-    All arguments are scalars or arrays of shape (m,).
+    All arguments are scalars or arrays of shape (m,). ``stiffness_terms`` and
+    ``stiffness_from_terms`` are its two halves.
     """
-    L, A, Iy, Iz, J, E, G, fs = np.broadcast_arrays(
-        *(np.asarray(v, float) for v in (length, area, second_moment_y, second_moment_z,
-                                         torsion_constant, youngs_modulus, shear_modulus_, shear_factor))
-    )
-    L, A, Iy, Iz, J, E, G, fs = (np.atleast_1d(v) for v in (L, A, Iy, Iz, J, E, G, fs))
-    m = L.shape[0]
-    K = np.zeros((m, 12, 12))
+    return stiffness_from_terms(stiffness_terms(length, area, second_moment_y, second_moment_z, torsion_constant,
+                                                youngs_modulus, shear_modulus_, shear_factor))
 
-    def put(i, j, value):  # symmetric entry
-        K[:, i, j] = value
-        K[:, j, i] = value
 
-    axial = E * A / L
-    torsion = G * J / L
-    put(0, 0, axial), put(6, 6, axial), put(0, 6, -axial)
-    put(3, 3, torsion), put(9, 9, torsion), put(3, 9, -torsion)
-
-    # bending in x–y: d_y (1, 7) with θ_z (5, 11)
-    phi_z = shear_parameter(E, Iz, fs, G, A, L)
-    c = E * Iz / (1.0 + phi_z)
-    put(1, 1, 12 * c / L**3), put(7, 7, 12 * c / L**3), put(1, 7, -12 * c / L**3)
-    put(1, 5, 6 * c / L**2), put(1, 11, 6 * c / L**2), put(5, 7, -6 * c / L**2), put(7, 11, -6 * c / L**2)
-    put(5, 5, (4 + phi_z) * c / L), put(11, 11, (4 + phi_z) * c / L), put(5, 11, (2 - phi_z) * c / L)
-
-    # bending in x–z: d_z (2, 8) with θ_y (4, 10), coupling signs flipped
-    phi_y = shear_parameter(E, Iy, fs, G, A, L)
-    c = E * Iy / (1.0 + phi_y)
-    put(2, 2, 12 * c / L**3), put(8, 8, 12 * c / L**3), put(2, 8, -12 * c / L**3)
-    put(2, 4, -6 * c / L**2), put(2, 10, -6 * c / L**2), put(4, 8, 6 * c / L**2), put(8, 10, 6 * c / L**2)
-    put(4, 4, (4 + phi_y) * c / L), put(10, 10, (4 + phi_y) * c / L), put(4, 10, (2 - phi_y) * c / L)
-    return K
+def circular_bond_terms(length, radius, youngs_modulus, poisson_ratio, shear_factor=10.0 / 9.0):
+    """The six terms (m, 6) of circular bonds of radius r_b: both bending planes are alike, so
+    columns 0–5 of ``stiffness_terms`` describe K completely (``stiffness_from_terms``)."""
+    area, second_moment, polar_moment = circular_section(radius)
+    fs = resolve_shear_factor(shear_factor, np.broadcast_to(np.asarray(poisson_ratio, float), np.shape(length)))
+    terms = stiffness_terms(length, area, second_moment, second_moment, polar_moment, youngs_modulus,
+                            shear_modulus(youngs_modulus, poisson_ratio), fs)
+    return np.ascontiguousarray(terms[:, :6])
 
 
 def circular_bond_stiffness(length, radius, youngs_modulus, poisson_ratio, shear_factor=10.0 / 9.0):

@@ -381,11 +381,14 @@ class Frame:
         return (shear_parameter(self.youngs_modulus, self.second_moment_y, *args),
                 shear_parameter(self.youngs_modulus, self.second_moment_z, *args))
 
+    def stiffness_terms(self):
+        """The ten distinct terms (m, 10) of every bond's local matrix (``element.STIFFNESS_TERMS``)."""
+        return el.stiffness_terms(self.lengths, self.area, self.second_moment_y, self.second_moment_z,
+                                  self.torsion_constant, self.youngs_modulus, self.shear_modulus, self.shear_factor)
+
     def element_stiffness(self):
         """Local element matrices (m, 12, 12) before end releases are condensed."""
-        return el.bond_local_stiffness(self.lengths, self.area, self.second_moment_y, self.second_moment_z,
-                                       self.torsion_constant, self.youngs_modulus, self.shear_modulus,
-                                       self.shear_factor)
+        return el.stiffness_from_terms(self.stiffness_terms())
 
     def local_stiffness(self):
         """Local element matrices (m, 12, 12) with end releases condensed out."""

@@ -1,8 +1,8 @@
 """Bonded contacts: the source's incremental Timoshenko-bond scheme (SPEC 1, 3.3, 3.6).
 
-The local stiffness K comes from ``bondframe`` (``Frame.local_stiffness``, i.e.
-``bondframe.element.bond_local_stiffness``) once, at bond creation; the per-step
-kernel applies its six distinct nonzero terms. Each step, for each intact bond:
+The stiffness comes from ``bondframe`` once, at bond creation: the six distinct terms of the
+circular Timoshenko bond (``bondframe.element.stiffness_terms``; ``STIFFNESS_ENTRIES`` there
+places them in K); the per-step kernel applies them. Each step, for each intact bond:
 
 1. increments Δd = V Δt, Δθ = ω Δt of both particles (V, ω at mid-step);
 2. Δu = blockdiag(γ…) Δu_g with γ the mid-step frame (the average of the previous
@@ -34,22 +34,10 @@ import numpy as np
 from numba import njit, prange
 
 from bondframe import Frame
-from bondframe.element import bond_stresses, circular_bond_stiffness
+from bondframe.element import STIFFNESS_ENTRIES, bond_stresses, circular_bond_stiffness, stiffness_from_terms
 
 from .state import State
 from .threads import serial_and_parallel
-
-#: (row, column) of K holding each of the six stiffness terms stored per bond (a circular
-#: section bends alike in both planes): axial EA/L, torsion GJ/L, then 12c/L³, 6c/L², (4+Φ)c/L,
-#: (2−Φ)c/L of the x̂–ŷ plane.
-STIFFNESS_TERM_ENTRIES = ((0, 0), (3, 3), (1, 1), (1, 5), (5, 5), (5, 11))
-
-#: Every other nonzero of the upper triangle of K (SPEC 1): (row, column, term, sign).
-DEPENDENT_ENTRIES = ((0, 6, 0, -1), (6, 6, 0, 1), (3, 9, 1, -1), (9, 9, 1, 1),
-                     (1, 7, 2, -1), (7, 7, 2, 1), (1, 11, 3, 1), (5, 7, 3, -1), (7, 11, 3, -1),
-                     (11, 11, 4, 1), (2, 2, 2, 1), (2, 4, 3, -1), (4, 4, 4, 1), (4, 10, 5, 1),
-                     (2, 8, 2, -1), (8, 8, 2, 1), (2, 10, 3, -1), (4, 8, 3, 1), (8, 10, 3, 1),
-                     (10, 10, 4, 1))
 
 #: Serial kernels below this many bonds (thread start-up costs more than it saves).
 PARALLEL_THRESHOLD = 4000
@@ -72,21 +60,27 @@ _BATCH_ROWS = 45
 
 
 def stiffness_terms(local_stiffness):
-    """The six terms (m, 6) of local matrices (m, 12, 12); ValueError if K breaks the pattern of a
-    circular Timoshenko bond (SPEC 1)."""
+    """The six terms (m, 6) of local matrices (m, 12, 12) of circular bonds (``bondframe.element``:
+    ``STIFFNESS_ENTRIES`` places them); ValueError naming the first K that is not one."""
     K = np.asarray(local_stiffness, float)
-    rows, cols = np.array(STIFFNESS_TERM_ENTRIES).T
-    terms = np.ascontiguousarray(K[:, rows, cols])
-    rebuilt = np.zeros_like(K)
-    rebuilt[:, rows, cols] = terms
-    for row, col, term, sign in DEPENDENT_ENTRIES:
-        rebuilt[:, row, col] = sign * terms[:, term]
-    rebuilt = rebuilt + np.transpose(np.triu(rebuilt, 1), (0, 2, 1))
-    wrong = (np.abs(rebuilt - K) > 1e-12 * np.abs(K).max(axis=(1, 2), keepdims=True)).any(axis=(1, 2))
+    first = {}
+    for row, column, term, sign in STIFFNESS_ENTRIES:
+        first.setdefault(term, (row, column, sign))
+    terms = np.stack([sign * K[:, row, column] for row, column, sign in (first[t] for t in range(10))], axis=1)
+    return circular_terms(terms, K, "local stiffness")
+
+
+def circular_terms(terms, K=None, what="stiffness terms"):
+    """Columns 0–5 of ten terms (m, 10), after checking that both bending planes are alike (and,
+    given ``K``, that the terms rebuild it); ValueError naming the first bond that fails."""
+    wrong = np.any(terms[:, 2:6] != terms[:, 6:10], axis=1)
+    if K is not None:
+        scale = np.abs(K).max(axis=(1, 2), keepdims=True)
+        wrong |= (np.abs(stiffness_from_terms(terms) - K) > 1e-12 * scale).any(axis=(1, 2))
     if wrong.any():
-        raise ValueError(f"local stiffness of bond {np.flatnonzero(wrong)[0]} does not have the "
-                         "circular Timoshenko pattern of SPEC 1")
-    return terms
+        raise ValueError(f"{what} of bond {np.flatnonzero(wrong)[0]} does not have the circular Timoshenko "
+                         "pattern of SPEC 1 (both bending planes alike)")
+    return np.ascontiguousarray(terms[:, :6])
 
 
 def attach_bonds(state: State, pairs, youngs_modulus, poisson_ratio, *, radius=None,
@@ -123,7 +117,7 @@ def attach_bonds(state: State, pairs, youngs_modulus, poisson_ratio, *, radius=N
     state.bond_intact = np.ones(m, bool)
     state.bond_axes = np.ascontiguousarray(frame.frames()[:, :2])
     state.bond_alpha_forces = np.zeros((m, 6))
-    state.bond_stiffness_terms = stiffness_terms(frame.local_stiffness()) if m else np.zeros((0, 6))
+    state.bond_stiffness_terms = circular_terms(frame.stiffness_terms()) if m else np.zeros((0, 6))
     state.bond_lengths = frame.lengths
     state.bond_radii = frame.radius
     state.bond_youngs_modulus = frame.youngs_modulus

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from bondframe.element import bond_stresses, circular_bond_stiffness, to_local
+from bondframe.element import (STIFFNESS_ENTRIES, bond_stresses, circular_bond_stiffness, stiffness_from_terms,
+                               to_local)
 from dynamics import bonds as bond_kernels
 from dynamics.bonds import (SERIES_SPIN_LIMIT, BondForces, attach_bonds, bond_end_forces, local_frames,
                             utilisation)
@@ -198,12 +199,11 @@ def test_six_stiffness_terms_rebuild_bondframes_K_and_a_non_circular_K_is_refuse
                                 rng.uniform(0.1, 0.3, m))
     terms = bond_kernels.stiffness_terms(K)
     rebuilt = np.zeros_like(K)
-    for (row, col), column in zip(bond_kernels.STIFFNESS_TERM_ENTRIES, terms.T):
-        rebuilt[:, row, col] = column
-    for row, col, term, sign in bond_kernels.DEPENDENT_ENTRIES:
-        rebuilt[:, row, col] = sign * terms[:, term]
+    for row, col, term, sign in STIFFNESS_ENTRIES:
+        rebuilt[:, row, col] = sign * terms[:, term if term < 6 else term - 4]
     rebuilt += np.transpose(np.triu(rebuilt, 1), (0, 2, 1))
     np.testing.assert_array_equal(rebuilt, K)
+    np.testing.assert_array_equal(stiffness_from_terms(terms), K)      # the element's own expansion
     K[7, 2, 2] *= 1.01                              # bond 7 stiffer in one bending plane than the other
     with pytest.raises(ValueError, match="bond 7 does not have the circular Timoshenko pattern"):
         bond_kernels.stiffness_terms(K)

@@ -60,6 +60,8 @@ def main(argv=None):
                "beta_l": summary["chen_teng"]["beta_l"],
                "slip_at_ultimate_m": summary["slip_at_ultimate_m"],
                "support_reaction_at_ultimate_n": summary["support_reaction_at_ultimate_n"],
+               "free_strip_force_max_n": summary["free_strip_force_max_n"],
+               "load_over_free_strip_force_median": summary["load_over_free_strip_force_median"],
                "broken_bonds": failure["broken_bonds"], "broken_bonds_by_pair": summary["broken_bonds_by_pair"],
                "concrete_within_2_diameters_fraction": failure["concrete_within_2_diameters_fraction"],
                "stop_reason": summary["stop_reason"], "steps": summary["steps"],
@@ -77,6 +79,7 @@ def main(argv=None):
         table.append({"bonded_length_m": length, "seeds": len(these), "ultimate_load_mean_n": float(values.mean()),
                       "ultimate_load_min_n": float(values.min()), "ultimate_load_max_n": float(values.max()),
                       "chen_teng_n": these[0]["chen_teng_n"], "ratio_of_mean": float(values.mean() / these[0]["chen_teng_n"]),
+                      "free_strip_force_max_mean_n": float(np.mean([r["free_strip_force_max_n"] for r in these])),
                       "concrete_within_2_diameters_fraction_mean": float(np.mean([s or 0.0 for s in shares]))})
     lengths = np.array([r["bonded_length_m"] for r in table])
     loads = np.array([r["ultimate_load_mean_n"] for r in table])

@@ -135,6 +135,9 @@ def test_a_tiny_frp_scene_runs_end_to_end_through_the_cli(tmp_path, capsys):
                  "snapshot_peak.vtu", "snapshot_end.vtu", "breakage.csv"):
         assert (out / name).exists(), name
     assert set(summary["failure"]["broken_by_depth"]) == set(summary["broken_bonds_by_pair"])
+    # P (the grip's reaction) is the force E_f t_f b_f ε of the unbonded strip: over the samples the
+    # median ratio differs from 1 only by the inertia of the unbonded rows (< 1 % here)
+    assert summary["load_over_free_strip_force_median"] == pytest.approx(1.0, abs=0.01)
     # the grip is pulled: the strip's displacement falls from the grip to the far end of the bonded zone
     last = [series[f"strip_u_{k:03d}"][-1] for k in range(8)]
     assert last[-1] == pytest.approx(series["pull_m"][-1], rel=1e-12) and last[0] < last[-1]

@@ -429,6 +429,15 @@ def strain_profiles(series, layout, pitch_m, levels=(0.25, 0.5, 0.75, 1.0)) -> l
             for label, i in picks]
 
 
+def free_strip_force(series, layout, g: FrpShearGeometry, axial_rigidity_n_per_m) -> np.ndarray:
+    """(samples,) the force carried by the unbonded part of the strip [N]: E_f t_f b_f times its mean
+    strain, from the last bonded row to the first grip row. Equals P when the unbonded rows'
+    inertia is negligible, a check of P and of E_f t_f."""
+    first, last = layout["edge_rows"][0], len(layout["rows"]) - g.grip_rows
+    strain = (series[f"strip_u_{last:03d}"] - series[f"strip_u_{first:03d}"]) / ((last - first) * g.pitch)
+    return axial_rigidity_n_per_m * g.built()["strip_width_m"] * strain
+
+
 # ----------------------------------------------------------------------------- driver
 def sample_interval(g: FrpShearGeometry, pull_per_sample_m, time_step_s) -> int:
     return max(1, int(round(pull_per_sample_m / (g.pull_speed_m_s * time_step_s))))
@@ -538,11 +547,16 @@ def summarise(out, p, g, layout, fabric, state, labels, initial_positions, f_c_p
                                         rigidity)
     peak = int(np.argmax(series["load_n"]))
     ultimate = float(series["load_n"][peak])
+    free = free_strip_force(series, layout, g, rigidity)
+    loaded = series["load_n"] > 0.1 * ultimate
     return {
         "test": "frp-shear",
         "ultimate_load_n": ultimate,
         "slip_at_ultimate_m": float(series["slip_m"][peak]), "pull_at_ultimate_m": float(series["pull_m"][peak]),
         "support_reaction_at_ultimate_n": float(series["support_reaction_n"][peak]),
+        "free_strip_force_at_ultimate_n": float(free[peak]), "free_strip_force_max_n": float(free.max()),
+        "load_over_free_strip_force_median": float(np.median(series["load_n"][loaded] / free[loaded]))
+        if loaded.any() else None,
         "chen_teng": reference, "ultimate_over_chen_teng": ultimate / reference["ultimate_load_n"],
         "f_c_pa": float(f_c_pa),
         "strip": {**built, "axial_rigidity_asked_n_per_m": g.axial_rigidity_n_per_m,

@@ -702,17 +702,16 @@ class BondForces:
 
     name = "bonds"
 
-    def __init__(self, state: State, breakable=None, increment_frame="midpoint", parallel=None):
+    def __init__(self, state: State, breakable=None, increment_frame="midpoint", parallel=None, slices=None):
         if increment_frame not in ("midpoint", "previous"):
             raise ValueError(f"unknown increment_frame {increment_frame!r}: use 'midpoint' or 'previous'")
         self.breakable = bool(np.isfinite(state.bond_strengths).any()) if breakable is None else bool(breakable)
         self.midpoint = increment_frame == "midpoint"
         self.parallel = state.n_bonds >= PARALLEL_THRESHOLD if parallel is None else bool(parallel)
-        # one force-moment accumulator per bond slice, as many slices as numba may ever use threads:
-        # the sums, and so the results, are the same for every thread count
-        self.accumulators = np.zeros((max(1, numba.config.NUMBA_NUM_THREADS), state.n_particles, 6))
-        self.workspaces = np.zeros((self.accumulators.shape[0], _BATCH_ROWS * BOND_BATCH))
-        self._bonds_of_rows = None          # the bond array ``_rows`` (slice_rows) was computed for
+        # one force-moment accumulator per bond slice, by default as many slices as numba may ever use
+        # threads: the sums, and so the results, are the same for every thread count. The slice count
+        # sets the order of the sums, so a checkpoint keeps it and a resumed run (on any machine) uses it.
+        self._set_slices(state.n_particles, max(1, numba.config.NUMBA_NUM_THREADS) if slices is None else slices)
         self.failure_coefficients = failure_coefficients(state.bond_radii, state.bond_strengths)
         self.constants = batched_constants(state.bond_stiffness_terms, self.failure_coefficients)
         self.break_events = []
@@ -732,6 +731,13 @@ class BondForces:
         self._add_loads(state, forces, moments)
         if broken:
             self._record(state)
+
+    def _set_slices(self, n_particles, slices):
+        if isinstance(slices, bool) or not isinstance(slices, (int, np.integer)) or slices < 1:
+            raise ValueError(f"{self.name}: slices must be a whole number >= 1, got {slices!r}")
+        self.accumulators = np.zeros((int(slices), n_particles, 6))
+        self.workspaces = np.zeros((int(slices), _BATCH_ROWS * BOND_BATCH))
+        self._bonds_of_rows = None          # the bond array ``_rows`` (slice_rows) was computed for
 
     def _check_sizes(self, state):
         """The per-bond and per-particle arrays sized at construction must still fit the state."""
@@ -758,10 +764,13 @@ class BondForces:
                                       float(point[0]), float(point[1]), float(point[2])))
 
     def get_history(self) -> dict:
-        """Arrays the checkpoint must keep (the broken-bond log)."""
-        return {"break_events": np.array(self.break_events, float).reshape(-1, 6)}
+        """Arrays the checkpoint must keep: the broken-bond log and the slice count (the order of the sums)."""
+        return {"break_events": np.array(self.break_events, float).reshape(-1, 6),
+                "slices": np.array(self.accumulators.shape[0])}
 
     def set_history(self, history: dict):
+        if "slices" in history and int(history["slices"]) != self.accumulators.shape[0]:
+            self._set_slices(self.accumulators.shape[1], int(history["slices"]))
         events = np.asarray(history.get("break_events", np.zeros((0, 6))))
         self.break_events = [(float(t), int(b), int(m), float(x), float(y), float(z)) for t, b, m, x, y, z in events]
         self._logged[[event[1] for event in self.break_events]] = True

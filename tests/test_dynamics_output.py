@@ -107,3 +107,25 @@ def test_resume_with_contacts_and_a_wall_is_bit_identical(tmp_path):
     np.testing.assert_array_equal(saved.positions, state.positions)
     np.testing.assert_array_equal(saved.velocities, state.velocities)
     np.testing.assert_array_equal(resumed_components[2].record["force"], components[2].record["force"])
+
+
+def test_a_resumed_run_sums_its_bond_loads_in_the_order_it_started_with(tmp_path):
+    """The slice count of the bond accumulators sets the order of the sums (it follows the machine's
+    core count by default). A run started with 3 slices and resumed where the default is another
+    count still equals the uninterrupted 3-slice run bit for bit."""
+    def run(slices, steps, state=None, histories=None, dt=None):
+        state = breaking_cluster() if state is None else state
+        dt = 0.2 * gershgorin_time_step(state) if dt is None else dt
+        bonds = BondForces(state, parallel=False, slices=slices)
+        engine = Engine(state, [bonds], dt, histories=histories)
+        engine.run(steps, output=RunOutput(tmp_path / f"run_{slices}_{steps}", series_every=50, bonds=bonds))
+        return state, engine
+
+    three, _ = run(3, 600)
+    two, _ = run(2, 600)
+    assert not np.array_equal(three.positions, two.positions)       # the order shows in the last bits
+    run(3, 250)
+    state, histories, dt = load_checkpoint(tmp_path / "run_3_250" / "checkpoint.npz")
+    resumed, _ = run(None, 350, state, histories, dt)                 # the default count here
+    np.testing.assert_array_equal(resumed.positions, three.positions)
+    np.testing.assert_array_equal(resumed.bond_intact, three.bond_intact)

@@ -332,7 +332,8 @@ def _frp_shear_parser(subparsers):
              "strengths of the concrete-frp bonds / those of the concrete-concrete bonds"),
             ("--pull-speed", "pull_speed_m_s", positive, "speed of the grip [m/s]"),
             ("--max-pull", "max_pull_m", positive, "largest grip travel [m]"),
-            ("--stop-load-fraction", "stop_load_fraction", positive, "stop once P <= this x P_u after the peak")):
+            ("--stop-load-fraction", "stop_load_fraction", positive, "stop once P <= this x P_u after the peak ..."),
+            ("--stop-travel", "stop_travel_m", positive, "... for this much grip travel [m]")):
         parser.add_argument(option, dest=key, type=kind, default=getattr(defaults, key),
                             help=f"{help_text} (default {getattr(defaults, key):g})")
     strength = parser.add_mutually_exclusive_group()

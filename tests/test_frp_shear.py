@@ -197,3 +197,46 @@ def test_bad_frp_options_are_rejected_naming_the_item(tmp_path, capsys, options,
     assert code == 2
     assert item in capsys.readouterr().err
     assert not (tmp_path / "bad" / "run.json").exists()
+
+
+class FakeRig:
+    """Load and grip travel given as sequences, one per call of the stop test."""
+
+    def __init__(self, loads, pulls):
+        self.loads, self.pulls, self.k = loads, pulls, -1
+
+    def load(self):
+        return self.loads[self.k]
+
+    def pull(self):
+        return self.pulls[self.k]
+
+
+class FakeEngine:
+    def __init__(self, state):
+        self.state = state
+
+
+def test_a_dip_of_the_load_that_recovers_does_not_end_the_test():
+    from types import SimpleNamespace
+
+    from dynamics.labtests.frp_shear import PeakLoadStop
+
+    g = FrpShearGeometry(**TINY, stop_load_fraction=0.5, stop_travel_m=3e-6)
+    loads = [1.0, 2.0, 0.9, 2.1, 1.0, 1.0, 1.0, 1.0, 1.0]         # a one-sample dip at 0.45 P_u, then a real drop
+    pulls = [1e-6 * k for k in range(len(loads))]
+    state = SimpleNamespace(step=0, positions=np.zeros((1, 3)), bond_intact=np.ones(1, bool),
+                            bond_break_mode=np.zeros(1, np.int8))
+    rig = FakeRig(loads, pulls)
+    stop = PeakLoadStop(rig, g, every=1)
+    ended = []
+    for k in range(len(loads)):
+        rig.k = k
+        if k == 5:                             # through a checkpoint half way: the same decisions
+            history = stop.get_history()
+            stop = PeakLoadStop(rig, g, every=1)
+            stop.set_history(history)
+        ended.append(stop(FakeEngine(state)))
+    # below 0.5 × 2.1 from travel 4e-6 on: the test ends at 7e-6 (3e-6 of travel later), not at the dip
+    assert ended == [False] * 7 + [True, True]
+    assert stop.peak_load == 2.1 and "3e-06 m of travel" in stop.reason

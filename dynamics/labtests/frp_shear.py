@@ -31,8 +31,9 @@ held). Measured every sample:
 - every strip row's mean x-displacement (columns ``strip_u_K``), from which the strain profile
   ε = Δu/(2 r_f) between neighbouring rows is drawn at several load levels.
 
-The test ends once P has fallen below ``stop_load_fraction`` P_u after the peak, or at
-``max_pull_m`` of grip travel. Reference: the Chen & Teng (2001) bond-strength model
+The test ends once P has stayed at or below ``stop_load_fraction`` P_u after the peak for
+``stop_travel_m`` of grip travel (a dip of the dynamic load that recovers does not end it), or
+at ``max_pull_m`` of grip travel. Reference: the Chen & Teng (2001) bond-strength model
 (``chen_teng_bond_strength``). Resume is exact, as for the platen tests.
 """
 from __future__ import annotations
@@ -116,7 +117,8 @@ class FrpShearGeometry:
     interface_strength_factor: float = 2.0          #: concrete-frp strengths / concrete-concrete ones
     pull_speed_m_s: float = 0.5                     #: v of the grip
     max_pull_m: float = 0.003                       #: hard limit of the grip travel
-    stop_load_fraction: float = 0.5                 #: stop once P ≤ this × P_u after the peak
+    stop_load_fraction: float = 0.5                 #: stop once P ≤ this × P_u after the peak …
+    stop_travel_m: float = 5e-5                     #: … for this much grip travel on end (a dynamic dip recovers)
 
     def __post_init__(self):
         check_geometry(self)
@@ -148,7 +150,7 @@ def check_geometry(g: FrpShearGeometry):
     """Raise ValueError naming the first item out of range."""
     for name in ("prism_length_m", "prism_width_m", "prism_height_m", "strip_width_m", "strip_particle_radius_m",
                  "bonded_length_m", "axial_rigidity_n_per_m", "strip_density_kg_m3", "interface_strength_factor",
-                 "pull_speed_m_s", "max_pull_m"):
+                 "pull_speed_m_s", "max_pull_m", "stop_travel_m"):
         value = getattr(g, name)
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not (np.isfinite(value) and value > 0):
             raise ValueError(f"{name} = {value!r} must be a positive number")
@@ -344,22 +346,25 @@ class ShearRig:
 
 class PeakLoadStop:
     """Engine stop test: keeps the peak load (and the bond state there), updates the progress bar,
-    ends the run after the peak at ``stop_load_fraction`` P_u or at ``max_pull_m``."""
+    ends the run once P has stayed at or below ``stop_load_fraction`` P_u after the peak for
+    ``stop_travel_m`` of grip travel, or at ``max_pull_m``."""
 
     def __init__(self, rig: ShearRig, g: FrpShearGeometry, every, progress=None):
         self.rig, self.every, self.progress = rig, max(1, int(every)), progress
-        self.fraction, self.max_pull = g.stop_load_fraction, g.max_pull_m
+        self.fraction, self.max_pull, self.travel = g.stop_load_fraction, g.max_pull_m, g.stop_travel_m
         self.peak_load, self.peak_pull, self.peak_state, self.reason = 0.0, 0.0, None, None
+        self.below_since = np.nan               #: grip travel at which P last fell to the fraction (NaN: above)
 
     def get_history(self) -> dict:
         history = {"peak_load_n": np.array(self.peak_load), "peak_pull_m": np.array(self.peak_pull),
-                   "reason": np.array(self.reason or "")}
+                   "below_since_m": np.array(self.below_since), "reason": np.array(self.reason or "")}
         for key, value in (self.peak_state or {}).items():
             history[f"peak_state/{key}"] = value
         return history
 
     def set_history(self, history: dict):
         self.peak_load, self.peak_pull = float(history["peak_load_n"]), float(history["peak_pull_m"])
+        self.below_since = float(history["below_since_m"])
         self.reason = str(history["reason"]) or None
         record = {key[len("peak_state/"):]: np.array(value) for key, value in history.items()
                   if key.startswith("peak_state/")}
@@ -379,8 +384,13 @@ class PeakLoadStop:
             self.progress.set_postfix_str(f"P={load / 1e3:.3f} kN  P_u={self.peak_load / 1e3:.3f} kN  broken="
                                           f"{int(np.count_nonzero(~engine.state.bond_intact))}", refresh=False)
             self.progress.refresh()
-        if pull > self.peak_pull and self.peak_load > 0 and load <= self.fraction * self.peak_load:
-            self.reason = f"load fell to {self.fraction:g} of the peak"
+        low = pull > self.peak_pull and self.peak_load > 0 and load <= self.fraction * self.peak_load
+        if not low:
+            self.below_since = np.nan
+        elif np.isnan(self.below_since):
+            self.below_since = pull
+        if low and pull - self.below_since >= self.travel * (1 - 1e-9):
+            self.reason = f"load stayed at or below {self.fraction:g} of the peak for {self.travel:g} m of travel"
         elif pull >= self.max_pull:
             self.reason = f"grip travel reached max_pull_m = {self.max_pull:g}"
         return self.reason is not None

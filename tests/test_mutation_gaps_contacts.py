@@ -372,3 +372,15 @@ def test_history_is_carried_when_other_pairs_leave_the_neighbour_list():
         runs.append((forces[:2], moments[:2], contacts.get_history()["tangential_displacement"]))
     for alone, among in zip(*runs):
         np.testing.assert_array_equal(among, alone)
+
+
+@pytest.mark.parametrize("name", ["sliding_friction", "rolling_friction"])
+def test_an_infinite_entry_of_a_friction_table_is_rejected_by_name(name):
+    table = np.array([[0.5, np.inf], [np.inf, 0.5]])
+    with pytest.raises(ValueError, match=f"{name} must be finite"):
+        ContactParameters(**{name: table}).tables(2)
+
+
+def test_a_fresh_component_exports_an_empty_history_of_matching_shapes():
+    history = HertzMindlinContacts().get_history()
+    assert history["pairs"].shape == (0, 2) and history["tangential_displacement"].shape == (0, 3)

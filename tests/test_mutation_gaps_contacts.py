@@ -384,3 +384,10 @@ def test_an_infinite_entry_of_a_friction_table_is_rejected_by_name(name):
 def test_a_fresh_component_exports_an_empty_history_of_matching_shapes():
     history = HertzMindlinContacts().get_history()
     assert history["pairs"].shape == (0, 2) and history["tangential_displacement"].shape == (0, 3)
+
+
+@pytest.mark.parametrize("name", ["sliding_friction", "rolling_friction"])
+def test_one_negative_entry_of_a_friction_table_is_rejected_by_name(name):
+    table = np.array([[0.5, -0.1], [-0.1, 0.5]])
+    with pytest.raises(ValueError, match=f"{name} must be finite and ≥ 0"):
+        ContactParameters(**{name: table}).tables(2)

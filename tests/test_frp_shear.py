@@ -135,6 +135,9 @@ def test_a_tiny_frp_scene_runs_end_to_end_through_the_cli(tmp_path, capsys):
                  "snapshot_peak.vtu", "snapshot_end.vtu", "breakage.csv"):
         assert (out / name).exists(), name
     assert set(summary["failure"]["broken_by_depth"]) == set(summary["broken_bonds_by_pair"])
+    # every broken bond is in one depth bin
+    assert sum(map(sum, summary["failure"]["broken_by_depth"].values())) == summary["failure"]["broken_bonds"] == \
+        sum(sum(modes.values()) for modes in summary["broken_bonds_by_pair"].values())
     # P (the grip's reaction) is the force E_f t_f b_f ε of the unbonded strip: over the samples the
     # median ratio differs from 1 only by the inertia of the unbonded rows (< 1 % here)
     assert summary["load_over_free_strip_force_median"] == pytest.approx(1.0, abs=0.01)

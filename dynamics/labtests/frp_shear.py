@@ -402,11 +402,13 @@ def depth_below_interface(initial_positions, bonds, top_m) -> np.ndarray:
     return top_m - 0.5 * (initial_positions[bonds[:, 0], 2] + initial_positions[bonds[:, 1], 2])
 
 
-def failure_location(state, labels, initial_positions, top_m, diameter_m, bins=12) -> dict:
+def failure_location(state, labels, initial_positions, top_m, diameter_m) -> dict:
     """Broken bonds by pair and by depth below the interface (bins of half a mean concrete particle
-    diameter), and the share of broken bonds that are concrete–concrete within 2 diameters of it."""
+    diameter, from above the interface to the deepest bond), and the share of broken bonds that
+    are concrete–concrete within 2 diameters of it."""
     depth = depth_below_interface(initial_positions, state.bonds, top_m)
     broken = ~state.bond_intact
+    bins = int(np.ceil(max(float(depth.max(initial=0.0)), 0.0) / (0.5 * diameter_m))) + 1
     edges = 0.5 * diameter_m * np.arange(-1, bins + 1)
     by_depth = {name: np.histogram(depth[broken & (labels == name)], edges)[0].tolist()
                 for name in sorted(set(labels.tolist()))}

@@ -171,3 +171,19 @@ def test_a_record_in_small_units_is_measured():
     props = bulk_properties([0.0, 1.0, 2.0, 3.0], [0.0, 0.25, 0.5, 0.3])
     assert props.compressive_strength_pa == 0.5 and props.peak_index == 2
     assert props.secant_modulus_pa == pytest.approx(0.2 / 0.8, rel=1e-12)
+
+
+def test_the_default_band_is_twice_the_largest_radius():
+    # one larger end particle (1.5 r) widens the band to 3 r: the 60 mm decoy rings at ±2.5 r join
+    positions, radii = decoy_specimen()
+    radii[-1] = 1.5 * RADIUS
+    pairs = choose_radial_pairs(positions, radii)
+    assert np.all(pairs >= 16) and np.all(pairs < 48)
+    np.testing.assert_array_equal(pairs, choose_radial_pairs(positions, radii, band=3 * RADIUS))
+
+
+def test_particles_exactly_at_the_band_edge_are_included():
+    # binary-exact numbers: z from 0 to 1, mid-height 0.5, r = 0.125, band 0.25; the ring sits at 0.75
+    positions = np.concatenate([ring(8, 0.5, 0.75), ring(4, 0.5, 0.0), ring(4, 0.5, 1.0)])
+    pairs = choose_radial_pairs(positions, np.full(len(positions), 0.125))
+    assert sorted(pairs.ravel().tolist()) == list(range(8))

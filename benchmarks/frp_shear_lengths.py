@@ -1,13 +1,15 @@
 """P_u of the FRP-to-concrete single-shear test against bonded length, with Chen & Teng (2001).
 
 The concrete of preset ``small`` (f_c′ = 36.0 MPa from a uniaxial run with seed 0), a prism
-100 × 50 × 30 mm (≈ 2,050 particles), a 24 mm wide, 3 mm thick strip (8 spheres across) with
+100 × 50 × 30 mm (≈ 1,850 concrete particles), a 24 mm wide, 3 mm thick strip (8 spheres across) with
 E_f t_f = 9,600 N/mm so that L_e = √(E_f t_f/√f_c′) = 40 mm, unbonded zone 9 mm, pulled at
 ``--speed``. The same packing serves every length (only the strip changes). For each bonded
 length it records P_u, the Chen & Teng value, their ratio, the slip at P_u and where the failure
 runs (share of the broken bonds that are concrete–concrete within 2 mean particle diameters of
 the interface); then whether P_u rises with L and levels off near L_e and whether it lies within
-30 % of the model for L ≥ L_e.
+30 % of the model for L ≥ L_e. A second series (``--factor-length``, seed of ``--seeds[0]``)
+changes the strength of the FRP–concrete bonds (``--factors`` × the concrete bond strengths)
+to show what governs P_u.
 
     python benchmarks/frp_shear_lengths.py                       # 12 ... 81 mm, seeds 0 1 2
     python benchmarks/frp_shear_lengths.py --lengths 0.021 0.06 --seeds 0 --out /tmp/frp
@@ -36,15 +38,22 @@ def main(argv=None):
                         help="bonded lengths [m] (whole numbers of 3 mm rows)")
     parser.add_argument("--speed", type=float, default=0.5, help="pull speed [m/s]")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument("--factors", type=float, nargs="*", default=[1.0, 2.0, 3.0, 4.0],
+                        help="interface strength factors of the second series (none: skip it)")
+    parser.add_argument("--factor-length", type=float, default=0.060, help="bonded length of that series [m]")
     parser.add_argument("--out", default="/tmp/frp_shear_lengths", help="folder of the runs")
     parser.add_argument("--json", default=str(RESULTS), help="where to write the table")
     args = parser.parse_args(argv)
     f_c = SMALL_PRESET_STRENGTH_PA
-    rows = []
-    for seed, length in [(seed, length) for seed in args.seeds for length in args.lengths]:
+    rows, factor_rows = [], []
+    cases = [(seed, length, None) for seed in args.seeds for length in args.lengths]
+    cases += [(args.seeds[0], args.factor_length, factor) for factor in args.factors]
+    for seed, length, factor in cases:
         p = preset("small", seed=seed)
-        g = FrpShearGeometry(bonded_length_m=length, pull_speed_m_s=args.speed)
-        out = Path(args.out) / f"seed_{seed}" / f"L_{1e3 * length:.0f}mm"
+        g = FrpShearGeometry(bonded_length_m=length, pull_speed_m_s=args.speed,
+                             **({} if factor is None else {"interface_strength_factor": factor}))
+        out = Path(args.out) / f"seed_{seed}" / (f"L_{1e3 * length:.0f}mm" if factor is None else
+                                                 f"L_{1e3 * length:.0f}mm_interface_{factor:g}")
         out.mkdir(parents=True, exist_ok=True)
         for name in ("run.json", "checkpoint.npz"):
             (out / name).unlink(missing_ok=True)
@@ -53,7 +62,7 @@ def main(argv=None):
         summary = run_frp_shear(p, g, out, f_c_pa=f_c, pull_per_sample_m=5e-6, progress=False, parallel=False,
                                 specimen=specimen)
         failure = summary["failure"]
-        row = {"seed": seed, "bonded_length_m": summary["strip"]["bonded_length_m"],
+        row = {"seed": seed, "interface_strength_factor": g.interface_strength_factor, "bonded_length_m": summary["strip"]["bonded_length_m"],
                "ultimate_load_n": summary["ultimate_load_n"],
                "chen_teng_n": summary["chen_teng"]["ultimate_load_n"],
                "ratio": summary["ultimate_over_chen_teng"],
@@ -66,8 +75,8 @@ def main(argv=None):
                "concrete_within_2_diameters_fraction": failure["concrete_within_2_diameters_fraction"],
                "stop_reason": summary["stop_reason"], "steps": summary["steps"],
                "wall_seconds": time.perf_counter() - start}
-        rows.append(row)
-        print(f"seed {seed}, L = {1e3 * row['bonded_length_m']:5.1f} mm: P_u = {row['ultimate_load_n']:7.1f} N, Chen & Teng "
+        (rows if factor is None else factor_rows).append(row)
+        print(f"seed {seed}, interface x{g.interface_strength_factor:g}, L = {1e3 * row['bonded_length_m']:5.1f} mm: P_u = {row['ultimate_load_n']:7.1f} N, Chen & Teng "
               f"{row['chen_teng_n']:7.1f} N, ratio {row['ratio']:.2f}, concrete within 2 d: "
               f"{row['concrete_within_2_diameters_fraction'] or 0:.2f}, {row['wall_seconds']:.0f} s", flush=True)
     effective = summary["chen_teng"]["effective_length_m"]
@@ -105,6 +114,7 @@ def main(argv=None):
         "pull_speed_m_s": args.speed, "seeds": args.seeds, "time_step_s": summary["time_step_s"],
         "interface_strength_factor": FrpShearGeometry().interface_strength_factor,
         "table": table, "checks": checks, "runs": rows,
+        "interface_strength_study": factor_rows,
         "machine": f"{platform.machine()}, {os.cpu_count()} cores shared with other work, serial bond kernel",
     }
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)

@@ -144,6 +144,12 @@ def solve_corotational(frame, case=DEFAULT_CASE, increments=10, tolerance=1e-12,
     _refuse_unsupported_actions(frame, case)
     if frame.releases.any():
         raise ValueError("end releases are not supported by the corotational solver")
+    oriented = np.isfinite(frame.reference_vectors).all(axis=1) | (frame.roll_angles != 0)
+    turned = np.flatnonzero(oriented & (frame.second_moment_y != frame.second_moment_z))
+    if turned.size:
+        raise ValueError(f"bond {turned[0]} has local axes of its own (Frame.orient) and I_y ≠ I_z: the corotational "
+                         "solver bends every bond about the normal of the frame's plane with I_z; give that bond "
+                         "the default axes or equal second moments")
     axes = [i for i in range(3) if i != normal]
     if normal == 1:  # XZ plane: (x, z, θ_y) with θ_y = −(rotation about the in-plane normal)
         raise ValueError("the corotational solver supports frames in the XY or YZ plane")

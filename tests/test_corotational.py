@@ -155,3 +155,25 @@ def test_springs_and_out_of_plane_loads_are_refused_by_name():
     frame.load(1, force=(0, -1.0, 0), moment=(0.2, 0, 0))
     with pytest.raises(ValueError, match=r"out of the frame's plane \(Mx = 0.2\)"):
         co.solve_corotational(frame)
+
+
+def test_own_local_axes_with_unequal_second_moments_are_refused_and_symmetric_ones_are_not():
+    """The solver bends about the plane's normal with I_z: a bond turned by Frame.orient with
+    I_y ≠ I_z would bend with the wrong stiffness, so it is refused by name; with I_y = I_z the
+    orientation does not matter and the answer equals the unoriented one."""
+    def cantilever(second_moment_y):
+        nodes = np.column_stack([np.linspace(0, 2.0, 5), np.zeros(5), np.zeros(5)])
+        bonds = np.column_stack([np.arange(4), np.arange(1, 5)])
+        frame = bf.Frame(nodes, bonds, 0.05, 200e9, 0.3, second_moment_y=second_moment_y)
+        frame.fix(0, "all")
+        frame.load(4, force=(0, -1e3, 0))
+        return frame
+
+    frame = cantilever(np.pi * 0.05**4 / 8)
+    frame.orient([2], roll=np.pi / 2)
+    with pytest.raises(ValueError, match="bond 2 has local axes of its own"):
+        co.solve_corotational(frame)
+    plain, turned = cantilever(None), cantilever(None)
+    turned.orient([1, 2], roll=np.pi / 2)
+    np.testing.assert_allclose(co.solve_corotational(turned).displacements,
+                               co.solve_corotational(plain).displacements, rtol=0, atol=1e-15)

@@ -7,8 +7,8 @@ first sample or exactly at the peak.
 import numpy as np
 import pytest
 
-from dynamics.measurements import (axial_strain, bulk_properties, choose_radial_pairs, mean_pair_distance,
-                                   platen_stress)
+from dynamics.measurements import (axial_strain, bulk_properties, choose_radial_pairs, damage_per_particle,
+                                   mean_pair_distance, platen_stress)
 
 RADIUS = 0.002      # particle radius [m]; default band half-width = 2 × 0.002
 
@@ -187,3 +187,14 @@ def test_particles_exactly_at_the_band_edge_are_included():
     positions = np.concatenate([ring(8, 0.5, 0.75), ring(4, 0.5, 0.0), ring(4, 0.5, 1.0)])
     pairs = choose_radial_pairs(positions, np.full(len(positions), 0.125))
     assert sorted(pairs.ravel().tolist()) == list(range(8))
+
+
+def test_a_record_that_never_strains_has_no_poisson_ratio_even_with_radial_strain():
+    props = bulk_properties([0.0, 0.0, 0.0], [0.0, 1e6, 2e6], [0.0, 1e-4, 2e-4])
+    assert np.isnan(props.secant_modulus_pa) and np.isnan(props.poisson_ratio)
+
+
+def test_damage_per_particle_takes_plain_lists():
+    damage = damage_per_particle([[0, 1], [1, 2], [0, 2]], [True, False, True], 4)
+    np.testing.assert_array_equal(damage[:3], [0.0, 0.5, 0.5])
+    assert np.isnan(damage[3])

@@ -198,3 +198,11 @@ def test_damage_per_particle_takes_plain_lists():
     damage = damage_per_particle([[0, 1], [1, 2], [0, 2]], [True, False, True], 4)
     np.testing.assert_array_equal(damage[:3], [0.0, 0.5, 0.5])
     assert np.isnan(damage[3])
+
+
+def test_damage_of_a_particle_with_a_single_bond():
+    bonds = np.array([[0, 1], [1, 2], [2, 3]])
+    damage = damage_per_particle(bonds, np.array([True, True, False]), 5)
+    np.testing.assert_array_equal(damage[:4], [0.0, 0.0, 0.5, 1.0])     # particle 3 lost its only bond
+    assert np.isnan(damage[4])
+    np.testing.assert_array_equal(damage_per_particle(bonds, np.ones(3, bool), 4), [0.0, 0.0, 0.0, 0.0])

@@ -153,3 +153,10 @@ def test_a_bad_count_is_rejected_by_name(count):
 def test_zero_bonds_give_empty_columns():
     s = bond_strengths(0, *MEANS, 0.5, 0.5, 0.5)
     assert s.as_columns().shape == (0, 3)
+
+
+def test_an_infinite_mean_stays_unbreakable_in_clip_mode():
+    # S = inf with zeta > 0: S (1 + zeta N) would be -inf -> clipped to 0 where N < -1/zeta
+    s = bond_strengths(2000, 2.0e6, np.inf, 3.0e6, 0.8, 0.8, 0.8, seed=8, method="clip")
+    assert np.all(np.isinf(s.compressive)) and np.all(s.compressive > 0)
+    assert s.tensile.min() == 0.0                         # the finite ones are clipped as usual

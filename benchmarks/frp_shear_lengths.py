@@ -9,7 +9,8 @@ runs (share of the broken bonds that are concrete–concrete within 2 mean parti
 the interface); then whether P_u rises with L and levels off near L_e and whether it lies within
 30 % of the model for L ≥ L_e. A second series (``--factor-length``, seed of ``--seeds[0]``)
 changes the strength of the FRP–concrete bonds (``--factors`` × the concrete bond strengths)
-to show what governs P_u.
+to show what governs P_u, and a third (``--rate-speeds``) repeats that length at other pull
+speeds to show that the default one is slow enough.
 
     python benchmarks/frp_shear_lengths.py                       # 12 ... 81 mm, seeds 0 1 2
     python benchmarks/frp_shear_lengths.py --lengths 0.021 0.06 --seeds 0 --out /tmp/frp
@@ -41,19 +42,23 @@ def main(argv=None):
     parser.add_argument("--factors", type=float, nargs="*", default=[1.0, 2.0, 3.0, 4.0],
                         help="interface strength factors of the second series (none: skip it)")
     parser.add_argument("--factor-length", type=float, default=0.060, help="bonded length of that series [m]")
+    parser.add_argument("--rate-speeds", type=float, nargs="*", default=[0.2],
+                        help="pull speeds [m/s] of the third series (at --factor-length; none: skip it)")
     parser.add_argument("--out", default="/tmp/frp_shear_lengths", help="folder of the runs")
     parser.add_argument("--json", default=str(RESULTS), help="where to write the table")
     args = parser.parse_args(argv)
     f_c = SMALL_PRESET_STRENGTH_PA
-    rows, factor_rows = [], []
-    cases = [(seed, length, None) for seed in args.seeds for length in args.lengths]
-    cases += [(args.seeds[0], args.factor_length, factor) for factor in args.factors]
-    for seed, length, factor in cases:
+    rows, factor_rows, rate_rows = [], [], []
+    cases = [(seed, length, None, args.speed, rows) for seed in args.seeds for length in args.lengths]
+    cases += [(args.seeds[0], args.factor_length, factor, args.speed, factor_rows) for factor in args.factors]
+    cases += [(args.seeds[0], args.factor_length, None, speed, rate_rows) for speed in args.rate_speeds]
+    for seed, length, factor, speed, collection in cases:
         p = preset("small", seed=seed)
-        g = FrpShearGeometry(bonded_length_m=length, pull_speed_m_s=args.speed,
+        g = FrpShearGeometry(bonded_length_m=length, pull_speed_m_s=speed,
                              **({} if factor is None else {"interface_strength_factor": factor}))
-        out = Path(args.out) / f"seed_{seed}" / (f"L_{1e3 * length:.0f}mm" if factor is None else
-                                                 f"L_{1e3 * length:.0f}mm_interface_{factor:g}")
+        name = f"L_{1e3 * length:.0f}mm" + ("" if factor is None else f"_interface_{factor:g}") + \
+            ("" if speed == args.speed else f"_speed_{speed:g}")
+        out = Path(args.out) / f"seed_{seed}" / name
         out.mkdir(parents=True, exist_ok=True)
         for name in ("run.json", "checkpoint.npz"):
             (out / name).unlink(missing_ok=True)
@@ -62,7 +67,7 @@ def main(argv=None):
         summary = run_frp_shear(p, g, out, f_c_pa=f_c, pull_per_sample_m=5e-6, progress=False, parallel=False,
                                 specimen=specimen)
         failure = summary["failure"]
-        row = {"seed": seed, "interface_strength_factor": g.interface_strength_factor, "bonded_length_m": summary["strip"]["bonded_length_m"],
+        row = {"seed": seed, "pull_speed_m_s": speed, "interface_strength_factor": g.interface_strength_factor, "bonded_length_m": summary["strip"]["bonded_length_m"],
                "ultimate_load_n": summary["ultimate_load_n"],
                "chen_teng_n": summary["chen_teng"]["ultimate_load_n"],
                "ratio": summary["ultimate_over_chen_teng"],
@@ -75,8 +80,8 @@ def main(argv=None):
                "concrete_within_2_diameters_fraction": failure["concrete_within_2_diameters_fraction"],
                "stop_reason": summary["stop_reason"], "steps": summary["steps"],
                "wall_seconds": time.perf_counter() - start}
-        (rows if factor is None else factor_rows).append(row)
-        print(f"seed {seed}, interface x{g.interface_strength_factor:g}, L = {1e3 * row['bonded_length_m']:5.1f} mm: P_u = {row['ultimate_load_n']:7.1f} N, Chen & Teng "
+        collection.append(row)
+        print(f"seed {seed}, {speed:g} m/s, interface x{g.interface_strength_factor:g}, L = {1e3 * row['bonded_length_m']:5.1f} mm: P_u = {row['ultimate_load_n']:7.1f} N, Chen & Teng "
               f"{row['chen_teng_n']:7.1f} N, ratio {row['ratio']:.2f}, concrete within 2 d: "
               f"{row['concrete_within_2_diameters_fraction'] or 0:.2f}, {row['wall_seconds']:.0f} s", flush=True)
     effective = summary["chen_teng"]["effective_length_m"]
@@ -114,7 +119,7 @@ def main(argv=None):
         "pull_speed_m_s": args.speed, "seeds": args.seeds, "time_step_s": summary["time_step_s"],
         "interface_strength_factor": FrpShearGeometry().interface_strength_factor,
         "table": table, "checks": checks, "runs": rows,
-        "interface_strength_study": factor_rows,
+        "interface_strength_study": factor_rows, "pull_speed_study": rate_rows,
         "machine": f"{platform.machine()}, {os.cpu_count()} cores shared with other work, serial bond kernel",
     }
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)

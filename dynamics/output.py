@@ -248,6 +248,15 @@ def run_status(directory) -> str:
     return "finished" if saved.get("finished") else "partial"
 
 
+def load_partial_run(directory):
+    """(run.json, state, histories, time step) of the unfinished run in ``directory`` to resume;
+    FileNotFoundError when there is none."""
+    directory = Path(directory)
+    if run_status(directory) == "absent" or not (directory / "checkpoint.npz").exists():
+        raise FileNotFoundError(f"nothing to resume in {directory}: checkpoint.npz or run.json is missing")
+    return (json.loads((directory / "run.json").read_text()), *load_checkpoint(directory / "checkpoint.npz"))
+
+
 def read_series(directory) -> dict:
     """``series.csv`` as {column: array}."""
     with open(Path(directory) / "series.csv", newline="") as handle:

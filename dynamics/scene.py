@@ -295,13 +295,14 @@ def expected_particles(p: SceneParameters, porosity=0.37) -> float:
     return (1.0 - porosity) * mould(p).volume() / UniformRadii(p.radius_min_m, p.radius_max_m).mean_volume()
 
 
-def make_packing(p: SceneParameters, cache_path=None) -> Packing:
-    """Collective-rearrangement packing of the specimen (SPEC 4.1), seeded by ``p.seed``.
+def make_packing(p: SceneParameters, cache_path=None, container=None) -> Packing:
+    """Collective-rearrangement packing of the specimen (SPEC 4.1), seeded by ``p.seed``, in
+    ``container`` (default: the specimen's ``mould``).
 
     With ``cache_path`` an existing packing file made from the same mould, radii and seed is
     loaded instead, and a new one is saved there.
     """
-    container = mould(p)
+    container = mould(p) if container is None else container
     key = {"container": str(container), "radius_min_m": p.radius_min_m, "radius_max_m": p.radius_max_m,
            "seed": p.seed}
     if cache_path is not None and Path(cache_path).exists():

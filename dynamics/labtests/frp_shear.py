@@ -49,10 +49,10 @@ import numpy as np
 from ..engine import Engine
 from ..integrate import kinetic_energy
 from ..materials import Materials, materials_from_tables
-from ..output import (RunOutput, histories_of, load_checkpoint, read_series, run_status, write_json_atomic,
-                      write_vtu)
-from ..packing import Box, Packing, UniformRadii, pack
-from ..scene import Specimen, SceneParameters, build_specimen, parameters_from_mapping
+from ..output import (RunOutput, histories_of, load_checkpoint, load_partial_run, read_series, run_status,
+                      write_json_atomic, write_vtu)
+from ..packing import Box, Packing
+from ..scene import Specimen, SceneParameters, build_specimen, make_packing, parameters_from_mapping
 from .uniaxial import bond_pair_labels, broken_by_pair, physics_components, scene_time_step
 
 #: Strength of the FRP–FRP bonds [Pa]: far above any stress they reach, so the strip never breaks.
@@ -220,18 +220,7 @@ def frp_materials(p: SceneParameters, g: FrpShearGeometry) -> Materials:
 
 def concrete_packing(p: SceneParameters, g: FrpShearGeometry, cache_path=None) -> Packing:
     """The concrete prism packed as the other specimens (radii and seed of ``p``), cached like ``make_packing``."""
-    container = Box((g.prism_length_m, g.prism_width_m, g.prism_height_m))
-    key = {"container": str(container), "radius_min_m": p.radius_min_m, "radius_max_m": p.radius_max_m,
-           "seed": p.seed}
-    if cache_path is not None and Path(cache_path).exists():
-        cached = Packing.load(cache_path)
-        if cached.stats.get("key") == key:
-            return cached
-    packing = pack(container, UniformRadii(p.radius_min_m, p.radius_max_m), seed=p.seed)
-    packing.stats["key"] = key
-    if cache_path is not None:
-        packing.save(cache_path)
-    return packing
+    return make_packing(p, cache_path, Box((g.prism_length_m, g.prism_width_m, g.prism_height_m)))
 
 
 def build_frp_specimen(p: SceneParameters, g: FrpShearGeometry, concrete: Packing | None = None) -> Specimen:
@@ -473,15 +462,11 @@ def run_frp_shear(p: SceneParameters | None, g: FrpShearGeometry | None, out_dir
     out.mkdir(parents=True, exist_ok=True)
     run_file = out / "run.json"
     if resume:
-        status = run_status(out)
-        if status == "finished":
+        if run_status(out) == "finished":
             return json.loads((out / "summary.json").read_text())
-        if status == "absent" or not (out / "checkpoint.npz").exists():
-            raise FileNotFoundError(f"nothing to resume in {out}: checkpoint.npz or run.json is missing")
-        saved = json.loads(run_file.read_text())
+        saved, state, histories, time_step = load_partial_run(out)
         p, g = parameters_from_mapping(saved["parameters"]), geometry_from_mapping(saved["geometry"])
         materials = Materials.from_dict(saved["materials"])
-        state, histories, time_step = load_checkpoint(out / "checkpoint.npz")
         layout, fabric, f_c_pa = saved["layout"], saved["fabric"], saved["f_c_pa"]
         with np.load(out / "initial_fabric.npz") as initial:
             initial_positions = initial["positions"]

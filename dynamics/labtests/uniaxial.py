@@ -34,7 +34,7 @@ from ..integrate import Gravity, kinetic_energy
 from ..materials import Materials
 from ..measurements import (axial_strain, bulk_properties, choose_radial_pairs, choose_surface_band, damage_per_particle,
                             lateral_strain, mean_pair_distance)
-from ..output import (RunOutput, histories_of, load_checkpoint, read_series, run_status, write_json_atomic,
+from ..output import (RunOutput, histories_of, load_partial_run, read_series, run_status, write_json_atomic,
                       write_vtu)
 from ..scene import SceneParameters, check_specimen_for, parameters_from_mapping
 from ..timestep import automatic_time_step
@@ -289,14 +289,10 @@ def run_platen_test(specimen, out_dir, *, strain_per_sample=1e-5, checkpoint_eve
     out.mkdir(parents=True, exist_ok=True)
     run_file = out / "run.json"
     if resume:
-        status = run_status(out)
-        if status == "finished":
+        if run_status(out) == "finished":
             return json.loads((out / "summary.json").read_text())
-        if status == "absent" or not (out / "checkpoint.npz").exists():
-            raise FileNotFoundError(f"nothing to resume in {out}: checkpoint.npz or run.json is missing")
-        saved = json.loads(run_file.read_text())
+        saved, state, histories, time_step = load_partial_run(out)
         p = parameters_from_mapping(saved["parameters"])
-        state, histories, time_step = load_checkpoint(out / "checkpoint.npz")
         fabric, layout, label = saved["fabric"], saved["layout"], saved["label"]
         materials = Materials.from_dict(saved["materials"]) if saved.get("materials") else None
         seconds_before = saved.get("run_seconds", 0.0)

@@ -166,3 +166,29 @@ def test_a_composite_run_names_the_pair_of_every_broken_bond(tmp_path):
     assert by_pair["concrete-frp"]["tension"] + by_pair["concrete-frp"]["shear"] > 0   # the weak interface fails
     # resume keeps the materials
     assert json.loads((out / "run.json").read_text())["materials"]["names"] == ["concrete", "frp"]
+
+
+# ----------------------------------------------------------------------------- mutation survivors (benchmarks/mutation.py)
+def test_a_pair_has_one_name_whichever_type_comes_first():
+    p = preset("tiny")
+    materials = two_materials(p)
+    assert materials.pair_name(1, 0) == materials.pair_name(0, 1) == "concrete-frp"
+
+
+@pytest.mark.parametrize("tables, message", [
+    ({"materials": {"frp": {**FRP, "youngs_modulus_pa": "stiff"}}}, "youngs_modulus_pa must be a number, got 'stiff'"),
+    ({"materials": {"frp": {**FRP, "sliding_friction": True}}}, "sliding_friction must be a number, got True"),
+    ({"materials": {"frp": {**FRP, "restitution": 0.0}}}, "restitution = 0 must lie in (0, 1]"),
+    ({"materials": {"frp": FRP}, "bonds": {"frp-frp": {**FRP_BONDS, "poisson_ratio": -1.0}}},
+     "poisson_ratio = -1 must lie in (-1, 0.5)"),
+    ({"materials": {"frp": FRP}, "bonds": {"frp-frp": 5.0}}, "[bonds.'frp-frp'] must be a table of keys"),
+    ({"materials": {"frp": 5.0}}, "[materials.frp] must be a table of keys"),
+    ({"materials": {"frp": FRP}, "regions": [{"material": "frp", "lower_m": [0, 0, 0], "upper_m": [1, 1, 1],
+                                                "colour": "red"}]}, "region 0 must have exactly the keys"),
+])
+def test_more_bad_material_tables_are_rejected_by_name(tables, message, tmp_path):
+    path = tmp_path / "scene.json"
+    path.write_text(json.dumps({"preset": "tiny", **tables}))
+    with pytest.raises(ValueError) as error:
+        load_scene(path)
+    assert message in str(error.value)

@@ -105,3 +105,31 @@ def test_bad_run_specs_name_the_item():
         RunSpec("cube", tiny())
     with pytest.raises(ValueError, match="strain_per_sample"):
         RunSpec("uniaxial", tiny(), strain_per_sample=0.0)
+
+
+# ----------------------------------------------------------------------------- mutation survivors (benchmarks/mutation.py)
+def test_a_run_folder_is_the_test_and_sixteen_hex_digits_of_its_identity():
+    import hashlib
+    import re
+
+    spec = RunSpec("uniaxial", tiny(seed=3))
+    assert re.fullmatch(r"uniaxial-[0-9a-f]{16}", spec.folder_name)
+    text = json.dumps(spec.identity(), sort_keys=True, separators=(",", ":"))
+    assert hashlib.sha256(text.encode()).hexdigest().startswith(spec.key)
+
+
+def test_a_partial_folder_of_other_inputs_is_replaced_and_the_run_is_timed(tmp_path):
+    import time
+
+    runs = tmp_path / "runs"
+    spec = RunSpec("uniaxial", tiny(seed=6))
+    stale = runs / (spec.folder_name + ".partial")
+    stale.mkdir(parents=True)
+    write_json_atomic(stale / "params.json", {"identity": {"something": "else"}})
+    (stale / "leftover.txt").write_text("from another run")
+    start = time.perf_counter()
+    record = execute_run(spec, runs)
+    wall = time.perf_counter() - start
+    assert record["status"] == "finished" and record["how"] == "new"
+    assert not (runs / spec.folder_name / "leftover.txt").exists()
+    assert 0.0 < record["seconds"] <= wall

@@ -38,9 +38,7 @@ at ``max_pull_m`` of grip travel. Reference: the Chen & Teng (2001) bond-strengt
 """
 from __future__ import annotations
 
-import copy
 import json
-import time as clock
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -53,7 +51,7 @@ from ..output import (RunOutput, histories_of, load_checkpoint, load_partial_run
                       write_json_atomic, write_vtu)
 from ..packing import Box, Packing
 from ..scene import Specimen, SceneParameters, build_specimen, make_packing, parameters_from_mapping
-from .uniaxial import bond_pair_labels, broken_by_pair, physics_components, scene_time_step
+from .uniaxial import bond_pair_labels, broken_by_pair, physics_components, run_on, scene_time_step, write_peak_vtu
 
 #: Strength of the FRP–FRP bonds [Pa]: far above any stress they reach, so the strip never breaks.
 UNBREAKABLE_PA = 1e12
@@ -509,24 +507,10 @@ def run_frp_shear(p: SceneParameters | None, g: FrpShearGeometry | None, out_dir
     labels = bond_pair_labels(state, materials)
     output = RunOutput(out, rig.quantities(labels), series_every=every, checkpoint_every=checkpoint_every,
                        bonds=bonds, bond_labels=labels, extras={"stop": stop}, expected_steps=budget)
-    steps = 0 if stop.reason else budget - state.step
-    if max_steps is not None:
-        steps = min(steps, int(max_steps))
-    start = clock.perf_counter()
-    try:
-        engine.run(steps, output=output, stop=stop)
-    finally:
-        seconds = seconds_before + clock.perf_counter() - start
-        if bar is not None:
-            bar.close()
-        saved["run_seconds"] = seconds
-        write_json_atomic(run_file, saved)
+    seconds = run_on(engine, output, stop, budget, max_steps, run_file, saved, seconds_before, bar)
     write_vtu(out / "snapshot_end.vtu", state)
     if stop.peak_state is not None:
-        at_peak = copy.copy(state)
-        at_peak.positions, at_peak.bond_intact = stop.peak_state["positions"], stop.peak_state["bond_intact"]
-        at_peak.bond_break_mode = stop.peak_state["bond_break_mode"]
-        write_vtu(out / "snapshot_peak.vtu", at_peak)
+        write_peak_vtu(out / "snapshot_peak.vtu", state, stop.peak_state)
     summary = summarise(out, p, g, layout, fabric, state, labels, initial_positions, f_c_pa, engine, seconds,
                         stop)
     write_json_atomic(out / "summary.json", summary)

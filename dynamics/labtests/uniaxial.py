@@ -260,6 +260,35 @@ def broken_by_pair(state, labels) -> dict:
     return out
 
 
+def run_on(engine, output, stop, budget, max_steps, run_file, saved, seconds_before=0.0, bar=None) -> float:
+    """Run a resumable test on: until ``stop`` ends it or ``budget`` steps in all (at most ``max_steps``
+    in this call); ``run.json`` (``saved``) gets the run seconds and checkpoint counts even when the
+    run is interrupted. Returns the run seconds so far."""
+    steps = 0 if stop.reason else budget - engine.state.step
+    if max_steps is not None:
+        steps = min(steps, int(max_steps))
+    start = clock.perf_counter()
+    try:
+        engine.run(steps, output=output, stop=stop)
+    finally:
+        seconds = seconds_before + clock.perf_counter() - start
+        if bar is not None:
+            bar.close()
+        saved["run_seconds"] = seconds
+        saved["checkpoints"] = saved.get("checkpoints", 0) + output.checkpoints_written
+        saved["checkpoint_seconds"] = saved.get("checkpoint_seconds", 0.0) + output.checkpoint_seconds
+        write_json_atomic(run_file, saved)
+    return seconds
+
+
+def write_peak_vtu(path, state, peak_state):
+    """VTU of ``state`` with the positions and bond states of the peak record."""
+    at_peak = copy.copy(state)
+    at_peak.positions, at_peak.bond_intact = peak_state["positions"], peak_state["bond_intact"]
+    at_peak.bond_break_mode = peak_state["bond_break_mode"]
+    write_vtu(path, at_peak)
+
+
 def step_budget(p: SceneParameters, time_step_s) -> int:
     """Steps a platen test may take in all: 1.2 × max_strain of platen travel at ε̇."""
     return int(np.ceil(1.2 * p.max_strain / (p.strain_rate_per_s * time_step_s)))
@@ -344,28 +373,12 @@ def run_platen_test(specimen, out_dir, *, strain_per_sample=1e-5, checkpoint_eve
     output = RunOutput(out, rig.quantities(), series_every=every, checkpoint_every=checkpoint_every, bonds=bonds,
                        bond_labels=labels,
                        extras={"stop": stop}, expected_steps=expected_steps(p, time_step))
-    steps = 0 if stop.reason else budget - state.step
-    if max_steps is not None:
-        steps = min(steps, int(max_steps))
-    start = clock.perf_counter()
-    try:
-        engine.run(steps, output=output, stop=stop)
-    finally:
-        seconds = seconds_before + clock.perf_counter() - start
-        if bar is not None:
-            bar.close()
-        saved["run_seconds"] = seconds
-        saved["checkpoints"] = saved.get("checkpoints", 0) + output.checkpoints_written
-        saved["checkpoint_seconds"] = saved.get("checkpoint_seconds", 0.0) + output.checkpoint_seconds
-        write_json_atomic(run_file, saved)
+    seconds = run_on(engine, output, stop, budget, max_steps, run_file, saved, seconds_before, bar)
     write_vtu(out / "snapshot_end.vtu", state)
     if stop.peak_state is not None:
         np.savez_compressed(out / "peak_state.npz", **stop.peak_state, peak_stress_pa=stop.peak_stress,
                             peak_strain=stop.peak_strain)
-        at_peak = copy.copy(state)
-        at_peak.positions, at_peak.bond_intact = stop.peak_state["positions"], stop.peak_state["bond_intact"]
-        at_peak.bond_break_mode = stop.peak_state["bond_break_mode"]
-        write_vtu(out / "snapshot_peak.vtu", at_peak)
+        write_peak_vtu(out / "snapshot_peak.vtu", state, stop.peak_state)
     summary = summarise(out, p, fabric, state, engine, seconds, stop.reason or "step limit reached", label)
     summary["broken_bonds_by_pair"] = broken_by_pair(state, labels)
     if p.shape == "disc":

@@ -243,10 +243,28 @@ def load_scene_file(path, base_preset=None, **overrides) -> SceneParameters:
     return parameters
 
 
+def scene_file_keys(path) -> set:
+    """The top-level keys a scene file sets (parameters, ``preset`` and material tables)."""
+    return set(_read_scene_values(Path(path)))
+
+
 def load_scene(path, base_preset=None, **overrides):
     """(``SceneParameters``, ``dynamics.materials.Materials``) of a scene file: the flat keys as in
     ``load_scene_file``, plus the optional ``materials``, ``bonds`` and ``regions`` tables."""
     path = Path(path)
+    values = _read_scene_values(path)
+    if "preset" in values and base_preset is not None:
+        raise ValueError(f"scene file {path} names preset {values['preset']!r} and preset {base_preset!r} was "
+                         "given too; name the preset in one place")
+    name = values.pop("preset", base_preset)
+    base = preset(name) if name is not None else SceneParameters()
+    tables = {key: values.pop(key) for key in MATERIAL_TABLES if key in values}
+    parameters = parameters_from_mapping({**values, **overrides}, base, source=f"scene file {path}")
+    return parameters, materials_from_tables(parameters, source=f"scene file {path}", **tables)
+
+
+def _read_scene_values(path: Path) -> dict:
+    """The table of a JSON or TOML scene file, syntax and type errors naming the file."""
     try:
         text = path.read_text()
     except OSError as error:
@@ -269,15 +287,7 @@ def load_scene(path, base_preset=None, **overrides):
         raise ValueError(f"scene file {path} must end in .json or .toml")
     if not isinstance(values, dict):
         raise ValueError(f"scene file {path} must hold a table of parameters")
-    values = dict(values)
-    if "preset" in values and base_preset is not None:
-        raise ValueError(f"scene file {path} names preset {values['preset']!r} and preset {base_preset!r} was "
-                         "given too; name the preset in one place")
-    name = values.pop("preset", base_preset)
-    base = preset(name) if name is not None else SceneParameters()
-    tables = {key: values.pop(key) for key in MATERIAL_TABLES if key in values}
-    parameters = parameters_from_mapping({**values, **overrides}, base, source=f"scene file {path}")
-    return parameters, materials_from_tables(parameters, source=f"scene file {path}", **tables)
+    return dict(values)
 
 
 # ----------------------------------------------------------------------------- building

@@ -172,3 +172,21 @@ def test_a_failing_run_is_recorded_and_the_study_goes_on(tmp_path):
     saved = read_results(tmp_path / "results.csv")
     assert [r["status"] for r in saved] == ["finished", "error"] and "TimeStepError" in saved[1]["error"]
     assert "## Failed runs" in (tmp_path / "summary.md").read_text()
+
+
+def test_studies_take_the_automatic_time_step_unless_the_command_sets_one(tmp_path):
+    from argparse import Namespace
+
+    from dynamics.studies.cli import study_parameters
+
+    def base(**arguments):
+        return study_parameters(Namespace(**{"set": [], "seed": None, "scene": None, "preset": "tiny",
+                                             "default_preset": "small", **arguments}))
+
+    assert base().time_step_s == "auto"
+    assert base(set=["time_step_s=1e-7"]).time_step_s == 1e-7
+    scene = tmp_path / "scene.json"
+    scene.write_text(json.dumps({"time_step_s": 5e-8}))
+    assert base(scene=str(scene), preset=None).time_step_s == 5e-8
+    scene.write_text(json.dumps({"bond_tensile_strength_pa": 4e7}))
+    assert base(scene=str(scene), preset=None).time_step_s == "auto"

@@ -317,13 +317,13 @@ def _values(text, key, option):
 
 
 def calibrate_command(args):
-    from ..cli import check_output_folder, parameters_from_args
-    from .cli import INTERRUPTED, _fail, executor_from_args
+    from ..cli import check_output_folder
+    from .cli import INTERRUPTED, _fail, executor_from_args, study_parameters
     from .executors import run_study
     from .runs import RunSpec
 
     try:
-        base = parameters_from_args(args)
+        base = study_parameters(args)
         moduli = _values(args.moduli, "bond_youngs_modulus_pa", "--moduli")
         strengths = _values(args.strengths, "bond_tensile_strength_pa", "--strengths")
         strength_moduli = (_values(args.strength_moduli, "bond_youngs_modulus_pa", "--strength-moduli")

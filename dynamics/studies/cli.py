@@ -88,12 +88,29 @@ def executor_from_args(args):
                          args.threads_per_worker, args.retries)
 
 
+def study_parameters(args):
+    """The base scene of a study: the command's scene, with ``time_step_s = "auto"`` unless the
+    command line or the scene file sets the time step (five reference-cylinder seeds moved f_c′,
+    ε_c, E_c(0.4) and ν_c(0.4) by 0.34, 0.67, 0.00 and 0.03 seed SD against 1e-7 s with 2.4× fewer
+    steps: ``benchmarks/results/uniaxial_reference_auto.json``)."""
+    from dataclasses import replace
+
+    from ..cli import parameters_from_args
+    from ..scene import scene_file_keys
+
+    base = parameters_from_args(args)
+    given = {item.split("=", 1)[0].strip() for item in args.set}
+    if args.scene:
+        given |= scene_file_keys(args.scene)
+    return base if "time_step_s" in given else replace(base, time_step_s="auto")
+
+
 def sweep_command(args):
-    from ..cli import check_output_folder, parameters_from_args
+    from ..cli import check_output_folder
     from .sweep import plan_study, run_sweep
 
     try:
-        base = parameters_from_args(args)
+        base = study_parameters(args)
         plan = plan_study(base, args.vary, test=args.test, factorial=args.factorial, seeds=args.seeds,
                           root_seed=args.root_seed, strain_per_sample=args.strain_per_sample)
         out = check_output_folder(args.out)

@@ -210,9 +210,15 @@ def _interrupted(error, out):
     return 130
 
 
-def _time_step_message(error):
-    return f"{error}".replace("; pass force=True to run anyway", "") + \
-        "; choose a smaller step with --set time_step_s=VALUE"
+def _refused(error, out):
+    """Exit code and one line of message for what ends a command early: bad input (2), a time step
+    above the stability bound (2, with what to type instead), an interrupt (130/143)."""
+    if isinstance(error, KeyboardInterrupt):
+        return _interrupted(error, out)
+    if isinstance(error, TimeStepError):
+        return _fail(f"{error}".replace("; pass force=True to run anyway", "")
+                     + "; choose a smaller step with --set time_step_s=VALUE")
+    return _fail(error)
 
 
 def _run_platen(args):
@@ -238,12 +244,8 @@ def _run_platen(args):
                                   checkpoint_every=args.checkpoint_every, snapshot_strains=args.snapshot_strains,
                                   progress=not args.no_progress, resume=args.resume, label=label,
                                   parallel=False if args.serial else None)
-    except TimeStepError as error:
-        return _fail(_time_step_message(error))
-    except (ValueError, FileNotFoundError) as error:
-        return _fail(error)
-    except KeyboardInterrupt as error:
-        return _interrupted(error, args.out)
+    except (TimeStepError, ValueError, FileNotFoundError, KeyboardInterrupt) as error:
+        return _refused(error, args.out)
     if not args.no_plots:
         from .plots import platen_test_figures
         platen_test_figures(out)
@@ -291,12 +293,8 @@ def impact_command(args):
                                  duration_s=args.duration, progress=not args.no_progress,
                                  parallel=False if args.serial else None, resume=args.resume,
                                  checkpoint_every=args.checkpoint_every)
-    except TimeStepError as error:
-        return _fail(_time_step_message(error))
-    except (ValueError, FileNotFoundError) as error:
-        return _fail(error)
-    except KeyboardInterrupt as error:
-        return _interrupted(error, args.out)
+    except (TimeStepError, ValueError, FileNotFoundError, KeyboardInterrupt) as error:
+        return _refused(error, args.out)
     if not args.no_plots:
         impact_figure(out)
     for row in rows:
@@ -395,12 +393,8 @@ def frp_shear_command(args):
                                 pull_per_sample_m=args.pull_per_sample, checkpoint_every=args.checkpoint_every,
                                 progress=not args.no_progress, resume=args.resume,
                                 parallel=False if args.serial else None, specimen=specimen)
-    except TimeStepError as error:
-        return _fail(_time_step_message(error))
-    except (ValueError, FileNotFoundError) as error:
-        return _fail(error)
-    except KeyboardInterrupt as error:
-        return _interrupted(error, args.out)
+    except (TimeStepError, ValueError, FileNotFoundError, KeyboardInterrupt) as error:
+        return _refused(error, args.out)
     if not args.no_plots:
         frp_shear_figures(out)
     print(format_summary(summary))

@@ -345,17 +345,14 @@ class PeakLoadStop:
     def get_history(self) -> dict:
         history = {"peak_load_n": np.array(self.peak_load), "peak_pull_m": np.array(self.peak_pull),
                    "below_since_m": np.array(self.below_since), "reason": np.array(self.reason or "")}
-        for key, value in (self.peak_state or {}).items():
-            history[f"peak_state/{key}"] = value
+        history.update({f"peak_state/{key}": value for key, value in (self.peak_state or {}).items()})
         return history
 
     def set_history(self, history: dict):
         self.peak_load, self.peak_pull = float(history["peak_load_n"]), float(history["peak_pull_m"])
         self.below_since = float(history["below_since_m"])
         self.reason = str(history["reason"]) or None
-        record = {key[len("peak_state/"):]: np.array(value) for key, value in history.items()
-                  if key.startswith("peak_state/")}
-        self.peak_state = record or None
+        self.peak_state = {key: np.array(value) for key, value in histories_of(history, "peak_state").items()} or None
 
     def __call__(self, engine) -> bool:
         if engine.state.step % self.every:

@@ -172,8 +172,7 @@ class DescendingBranchStop:
         history = {"peak_stress_pa": np.array(self.peak_stress), "peak_strain": np.array(self.peak_strain),
                    "last": np.array(self.last, float), "pending_snapshots": np.array(self.pending_snapshots, float),
                    "reason": np.array(self.reason or "")}
-        for key, value in (self.peak_state or {}).items():
-            history[f"peak_state/{key}"] = value
+        history.update({f"peak_state/{key}": value for key, value in (self.peak_state or {}).items()})
         return history
 
     def set_history(self, history: dict):
@@ -182,9 +181,7 @@ class DescendingBranchStop:
         self.last = tuple(float(v) for v in history["last"])
         self.pending_snapshots = [float(v) for v in history["pending_snapshots"]]
         self.reason = str(history["reason"]) or None
-        record = {key[len("peak_state/"):]: np.array(value) for key, value in history.items()
-                  if key.startswith("peak_state/")}
-        self.peak_state = record or None
+        self.peak_state = {key: np.array(value) for key, value in histories_of(history, "peak_state").items()} or None
 
     def __call__(self, engine) -> bool:
         if engine.state.step % self.every:

@@ -8,7 +8,9 @@ summing of the per-slice accumulators) is timed for:
 - ``reference``: ``dynamics.bonds.update_bonds_one_by_one``, every bond in turn with libm
   cos/sin on one thread (the scalar kernel the batch kernel is tested against);
 - ``batch_serial``: the batch kernel compiled without threads;
-- ``batch_threads_K``: the threaded batch kernel on K threads.
+- ``batch_threads_K``: the threaded batch kernel on K threads;
+- ``…_softening``: the same with the softening law (``dynamics.softening``) on every bond,
+  and ``softening_law.cost_over_brittle`` the ratio of the two (issue target ≤ 1.3).
 
 ``phases_1_thread`` splits one serial batch update into its three phases, timed as load alone,
 load + advance and all three (their differences): copying each bond's inputs into the batch
@@ -33,45 +35,48 @@ import numba
 import numpy as np
 
 from dynamic_throughput import build, lattice_specimen
-from dynamics import bonds as bond_kernels
+from dynamics import bond_batches as bond_kernels
 from dynamics.bonds import BondForces, update_bonds_one_by_one
+
+#: softening-law parameters of the ``*_softening`` variants: onset fraction φ, G_f [J/m²]
+SOFTENING = (0.6, 60.0)
 
 
 @numba.njit
-def batch_phases(phases, state_arrays, terms, coefficients, constants, accumulator, work):
+def batch_phases(phases, state_arrays, constants, accumulator, work):
     """One serial pass of the batch kernel over every bond, stopping after ``phases`` (1 load,
     2 + advance, 3 + store) of each batch, with Δt = 0."""
-    positions, velocities, angular_velocities, bonds, intact, axes, forces, break_time, break_mode = state_arrays
+    (positions, velocities, angular_velocities, bonds, intact, axes, forces, break_time, break_mode, damage,
+     dissipated) = state_arrays
     n = bond_kernels.BOND_BATCH
     for start in range(0, bonds.shape[0], n):
         count = min(n, bonds.shape[0] - start)
-        bond_kernels._load_bond_batch(start, count, positions, velocities, angular_velocities, bonds, axes, forces,
-                                      constants, True, work)
+        bond_kernels.load_bond_batch(start, count, positions, velocities, angular_velocities, bonds, axes, forces,
+                                     constants, True, False, damage, work)
         if phases >= 2:
-            bond_kernels._advance_bond_batch(count, 0.0, True, True, work)
+            bond_kernels.advance_bond_batch(count, 0.0, True, True, False, 1.0, work)
         if phases >= 3:
-            bond_kernels._store_bond_batch(start, count, positions, velocities, angular_velocities, 0.0, bonds,
-                                           intact, axes, forces, terms, True, True, coefficients, 0.0, break_time,
-                                           break_mode, accumulator, work)
+            bond_kernels.store_bond_batch(start, count, positions, velocities, angular_velocities, 0.0, bonds,
+                                          intact, axes, forces, True, True, False, 1.0, constants, 0.0, break_time,
+                                          break_mode, damage, dissipated, accumulator, work)
 
 
 def phase_seconds(state, calls, repeats):
     """Median seconds of the load, advance and store phases of one serial update (``batch_phases``)."""
     component = BondForces(state, parallel=False)
     arrays = (state.positions, state.velocities, state.angular_velocities, state.bonds, state.bond_intact,
-              state.bond_axes, state.bond_alpha_forces, state.bond_break_time, state.bond_break_mode)
+              state.bond_axes, state.bond_alpha_forces, state.bond_break_time, state.bond_break_mode,
+              state.bond_damage, state.bond_dissipated_energy)
     accumulator = np.zeros((state.n_particles, 6))
     work = np.zeros_like(component.workspaces[0])
     times = {phases: [] for phases in (1, 2, 3)}
     for phases in times:                                 # compile and warm
-        batch_phases(phases, arrays, state.bond_stiffness_terms, component.failure_coefficients,
-                     component.constants, accumulator, work)
+        batch_phases(phases, arrays, component.constants, accumulator, work)
     for _ in range(repeats):
         for phases in times:
             start = time.perf_counter()
             for _ in range(calls):
-                batch_phases(phases, arrays, state.bond_stiffness_terms, component.failure_coefficients,
-                             component.constants, accumulator, work)
+                batch_phases(phases, arrays, component.constants, accumulator, work)
             times[phases].append((time.perf_counter() - start) / calls)
     load, advanced, stored = (float(np.median(times[phases])) for phases in (1, 2, 3))
     return {"load": load, "advance": advanced - load, "store": stored - advanced, "all": stored}
@@ -109,9 +114,13 @@ def main():
     forces = np.zeros((engine.state.n_particles, 3))
     moments = np.zeros_like(forces)
     variants = {}
-    for name, parallel, threads in ([("reference", False, 1), ("batch_serial", False, 1)]
-                                    + [(f"batch_threads_{k}", True, k) for k in args.threads]):
+    names = [("reference", False, 1), ("batch_serial", False, 1)] + [(f"batch_threads_{k}", True, k)
+                                                                       for k in args.threads]
+    for name, parallel, threads in names + [(f"{name}_softening", parallel, threads) for name, parallel, threads
+                                            in names[1:]]:
         state = copy.deepcopy(engine.state)
+        if name.endswith("_softening"):       # the softening law on the same bonds (its cost does not depend on D)
+            state.bond_softening[:] = SOFTENING
         component = BondForces(state, parallel=parallel)
         if name == "reference":
             accumulator = np.zeros((state.n_particles, 6))
@@ -143,6 +152,9 @@ def main():
         "seconds_per_update": median,
         "bond_updates_per_s": {name: bonds / seconds for name, seconds in median.items()},
         "speed_up_over_reference": {name: median["reference"] / seconds for name, seconds in median.items()},
+        "softening_law": {"onset_fraction": SOFTENING[0], "fracture_energy_j_m2": SOFTENING[1],
+                          "cost_over_brittle": {name: median[f"{name}_softening"] / median[name]
+                                                for name, _, _ in names[1:]}},
         "phases_1_thread_seconds": phases}
     print(json.dumps(out, indent=2))
 

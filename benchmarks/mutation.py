@@ -18,7 +18,7 @@ Usage (not part of the default test run)::
 
     python benchmarks/mutation.py dynamics/contacts.py --sample 60 --seed 1 \
         --output benchmarks/results/mutation_contacts.json
-    python benchmarks/mutation.py dynamics/bonds.py --functions _failure_mode,_finish_bond \
+    python benchmarks/mutation.py dynamics/bond_law.py --functions failure_mode,failure_ratios \
         --tests tests/test_dynamics_core.py
     python benchmarks/mutation.py dynamics/strengths.py --list        # the mutants only
 
@@ -55,15 +55,18 @@ COPY_IGNORE = shutil.ignore_patterns(".git", ".venv", ".hypothesis", ".pytest_ca
 DEFAULT_TESTS = {
     "dynamics/contacts.py": ["tests/test_contacts.py", "tests/test_mutation_gaps_contacts.py"],
     "dynamics/bonds.py": ["tests/test_dynamics_core.py", "tests/test_mutation_gaps_bonds.py"],
+    "dynamics/bond_law.py": ["tests/test_dynamics_core.py", "tests/test_mutation_gaps_bonds.py"],
+    "dynamics/bond_batches.py": ["tests/test_dynamics_core.py", "tests/test_mutation_gaps_bonds.py"],
+    "dynamics/softening.py": ["tests/test_softening.py"],
     "dynamics/strengths.py": ["tests/test_dynamics_core.py", "tests/test_mutation_gaps_strengths.py"],
     "dynamics/measurements.py": ["tests/test_measurements.py", "tests/test_mutation_gaps_measurements.py"],
     "bondframe/element.py": ["tests/test_element.py", "tests/test_frame.py", "tests/test_static_local_axes.py",
                              "tests/test_mutation_gaps_element.py"],
 }
-#: the "failure lines" of bonds.py: the criteria, their constants and the break bookkeeping
+#: the "failure lines" of the bond law: the criteria, their constants and the break bookkeeping
 DEFAULT_FUNCTIONS = {
-    "dynamics/bonds.py": ["failure_coefficients", "_failure_mode", "_finish_bond", "_settle_bond",
-                          "_store_bond_batch"],
+    "dynamics/bond_law.py": ["failure_coefficients", "failure_ratios", "dominant_mode", "failure_mode"],
+    "dynamics/bond_batches.py": ["bond_outcome", "settle_bond", "store_bond_batch"],
 }
 
 _BINOP_SWAPS = {ast.Add: ast.Sub, ast.Sub: ast.Add, ast.Mult: ast.Div, ast.Div: ast.Mult, ast.Pow: ast.Mult,

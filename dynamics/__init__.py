@@ -6,8 +6,8 @@
 >>> engine = Engine(state, [BondForces(state)], time_step)
 >>> engine.run(1000)
 """
-from .bonds import (BondForces, CorotationalBondForces, attach_bonds, bond_end_forces, bond_strain_energy,
-                    local_frames)
+from .bonds import BondForces, attach_bonds, bond_end_forces, bond_strain_energy, local_frames
+from .corotational import CorotationalBondForces
 from .damping import CundallDamping
 from .engine import BlowUpError, Engine, relax
 from .integrate import Gravity, angular_momentum, kinetic_energy, linear_momentum

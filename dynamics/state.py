@@ -39,7 +39,10 @@ class State:
     bond_lengths (at creation) [m], bond_radii [m], bond_youngs_modulus [Pa],
     bond_poisson_ratio, bond_shear_factor, bond_strengths (m, 3) tensile,
     compressive, shear [Pa] (inf = unbreakable), bond_break_time [s] (nan while
-    intact), bond_break_mode (see ``BREAK_MODES``).
+    intact), bond_break_mode (see ``BREAK_MODES``); the softening law
+    (``dynamics.softening``): bond_softening (m, 2) onset fraction φ and fracture energy
+    G_f [J/m²] (1, 0: brittle), bond_damage D, bond_dissipated_energy [J] (its damage and
+    removal so far; ``bond_alpha_forces`` are then the effective forces, carried × (1 − D)).
     """
 
     positions: np.ndarray
@@ -68,6 +71,9 @@ class State:
     bond_strengths: np.ndarray = field(default_factory=lambda: _empty(0, 3))
     bond_break_time: np.ndarray = field(default_factory=lambda: _empty(0))
     bond_break_mode: np.ndarray = field(default_factory=lambda: _empty(0, dtype=np.int8))
+    bond_softening: np.ndarray = field(default_factory=lambda: _empty(0, 2))
+    bond_damage: np.ndarray = field(default_factory=lambda: _empty(0))
+    bond_dissipated_energy: np.ndarray = field(default_factory=lambda: _empty(0))
     time: float = 0.0
     step: int = 0
 
@@ -125,13 +131,18 @@ class State:
 
     @classmethod
     def from_arrays(cls, arrays) -> "State":
-        """Inverse of ``as_arrays``; also reads the earlier layout that stored all twelve end
-        forces and the full frames (``bond_forces`` (m, 12), ``bond_frames`` (m, 3, 3), ten terms)."""
+        """Inverse of ``as_arrays``; also reads the earlier layouts that stored all twelve end
+        forces and the full frames (``bond_forces`` (m, 12), ``bond_frames`` (m, 3, 3), ten terms)
+        or had no softening law (brittle bonds)."""
         arrays = dict(arrays)
         if "bond_frames" in arrays and "bond_axes" not in arrays:
             arrays["bond_axes"] = np.asarray(arrays.pop("bond_frames"))[:, :2]
             arrays["bond_alpha_forces"] = np.asarray(arrays.pop("bond_forces"))[:, :6]
             arrays["bond_stiffness_terms"] = np.asarray(arrays["bond_stiffness_terms"])[:, :6]
+        m = len(arrays["bonds"])
+        arrays.setdefault("bond_softening", np.tile([1.0, 0.0], (m, 1)))     # before the softening law: brittle
+        arrays.setdefault("bond_damage", np.zeros(m))
+        arrays.setdefault("bond_dissipated_energy", np.zeros(m))
         values = {f.name: np.array(arrays[f.name]) for f in fields(cls)}
         values["time"] = float(values["time"])
         values["step"] = int(values["step"])

@@ -9,6 +9,7 @@ from scipy import stats
 
 from bondframe.element import (STIFFNESS_ENTRIES, bond_stresses, circular_bond_stiffness, stiffness_from_terms,
                                to_local)
+from dynamics import bond_law
 from dynamics import bonds as bond_kernels
 from dynamics.bonds import (SERIES_SPIN_LIMIT, BondForces, attach_bonds, bond_end_forces, local_frames,
                             utilisation)
@@ -120,7 +121,7 @@ def test_serial_and_parallel_kernels_agree_bit_for_bit_for_every_thread_count():
 
 @pytest.mark.parametrize("increment_frame", ["midpoint", "previous"])
 def test_batched_kernel_matches_the_libm_reference_bond_by_bond(increment_frame):
-    """The SIMD batch kernel (series cos/sin) against ``_update_bond`` run bond by bond: F, frames and
+    """The SIMD batch kernel (series cos/sin) against ``update_bond`` run bond by bond: F, frames and
     particle loads to round-off, the same bonds broken in the same modes. Five bonds spin by more
     than 1 rad per step, where the series would be off by > 1e-9: they must take the libm path."""
     state = bonded_cluster(4, seed=5, speed=1e-2, spin=10.0)
@@ -239,9 +240,9 @@ def test_a_state_saved_in_the_twelve_force_layout_loads_into_the_six_force_layou
 
 
 def test_series_cos_sin_of_the_batch_kernel_are_exact_to_round_off():
-    """``_incremental_update`` with series=True against libm for a spin up to SERIES_SPIN_LIMIT:
+    """``incremental_update`` with series=True against libm for a spin up to SERIES_SPIN_LIMIT:
     with no other motion the new ŷ is (cos φ, sin φ) in the old (ŷ, ẑ) plane."""
-    update = numba.njit(lambda w, dt, series: bond_kernels._incremental_update(
+    update = numba.njit(lambda w, dt, series: bond_law.incremental_update(
         1.0, 0.0, 0.0, 0.0, 0.0, 0.0, w, 0.0, 0.0, w, 0.0, 0.0, (1.0, 0.0, 0.0, 0.0, 1.0, 0.0),
         (0.0,) * 6, (1.0,) * 6, dt, True, series))
     for angle in np.linspace(-SERIES_SPIN_LIMIT, SERIES_SPIN_LIMIT, 41):
@@ -367,7 +368,7 @@ def test_strengths_truncated_by_resampling_and_seeded():
 
 
 def test_corotational_variant_resumes_and_runs_serial_or_parallel_alike():
-    from dynamics.bonds import CorotationalBondForces
+    from dynamics.corotational import CorotationalBondForces
 
     a = bonded_cluster(3, seed=6, speed=1e-2, spin=10.0)
     dt = 0.2 * gershgorin_time_step(a)

@@ -21,6 +21,7 @@ from scipy.spatial import cKDTree
 
 from dynamics import packing as packing_module
 from dynamics.fabric import bond_statistics, create_bonds
+from dynamics.neighbours import candidate_pairs
 from dynamics.packing import Cylinder
 from dynamics.scene import PRESETS, expected_particles, mould, preset
 from dynamics.packing import UniformRadii, pack
@@ -36,17 +37,15 @@ def bulk_porosity(packing, margin):
 
 
 def time_neighbour_search(packing, skin_ratio=0.2, repeats=5):
-    """Seconds per build of the Verlet list (cutoff r_i + r_j + skin): numba cell list vs cKDTree."""
+    """Seconds per build of the Verlet list (cutoff r_i + r_j + skin): ``neighbours.candidate_pairs``
+    (the search of the packing and the DEM contacts) vs cKDTree."""
     x = np.ascontiguousarray(packing.positions)
     r = packing.radii
     skin = skin_ratio * r.max()
-    kind, _, lower, upper = packing_module._kernel_geometry(packing.container)
-    cell_size = 2.0 * r.max() + skin
-    shape = np.maximum(np.ceil((upper - lower) / cell_size).astype(np.int64), 1)
-    packing_module._neighbour_pairs(x, r, lower, cell_size, shape, skin)  # compiled / loaded
+    candidate_pairs(x, r, skin)  # compiled / loaded
     start = time.perf_counter()
     for _ in range(repeats):
-        first, _ = packing_module._neighbour_pairs(x, r, lower, cell_size, shape, skin)
+        first = candidate_pairs(x, r, skin)
     cell_list = (time.perf_counter() - start) / repeats
     start = time.perf_counter()
     for _ in range(repeats):

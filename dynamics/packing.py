@@ -14,9 +14,9 @@
    step by step and repeat, until the largest overlap ratio is below the target.
 
 Overlap ratios: strain 2δ_ij/(r_i + r_j) during the lowering of the limit, and
-δ_ij / min(r_i, r_j) for the target (2 %); walls δ_w / r_i. Neighbours: a Verlet list
-(skin 0.2 r_max) built from a cell list in numba, rebuilt when a sphere has moved more
-than half the skin.
+δ_ij / min(r_i, r_j) for the target (2 %); walls δ_w / r_i. Neighbours: the Verlet list
+(skin 0.2 r_max) of :func:`dynamics.neighbours.candidate_pairs`, the search the DEM contacts
+use, rebuilt when a sphere has moved more than half the skin.
 
 Moulds: :class:`Cylinder` (base centre at the origin, along +axis) and :class:`Box`
 (centred on the z axis, base at z = 0). All lengths in metres.
@@ -29,9 +29,14 @@ from pathlib import Path
 
 import numba
 import numpy as np
-from scipy.spatial import cKDTree
 
 from .fabric import bond_directions, create_bonds, fabric_tensor, validate_particles
+from .neighbours import _moved_beyond, candidate_pairs, spatial_order
+
+#: version of the packing algorithm: a given seed gives the same packing within a version only.
+#: 2: the candidate pairs of ``neighbours.candidate_pairs`` (pair order, hence the packing of a
+#: seed, changed; same statistics); 1: packing.py's own cell list (up to commit 1b95fd9).
+PACKING_VERSION = 2
 
 _AXIS_PERMUTATION = {"x": (1, 2, 0), "y": (2, 0, 1), "z": (0, 1, 2)}
 _CYLINDER, _BOX = 0, 1
@@ -219,72 +224,6 @@ def _wall_push(kind, dimensions, x, y, z, r, out):
 
 
 @numba.njit(cache=True)
-def _cell_list(positions, lower, cell_size, shape):
-    """Counting sort of spheres into cells: (cell of each sphere, start offsets, sorted sphere ids)."""
-    n = positions.shape[0]
-    cell_of = np.empty(n, np.int64)
-    for i in range(n):
-        index = 0
-        for axis in range(3):
-            c = int((positions[i, axis] - lower[axis]) / cell_size)
-            c = min(max(c, 0), shape[axis] - 1)
-            index = index * shape[axis] + c
-        cell_of[i] = index
-    n_cells = shape[0] * shape[1] * shape[2]
-    start = np.zeros(n_cells + 1, np.int64)
-    for i in range(n):
-        start[cell_of[i] + 1] += 1
-    for c in range(n_cells):
-        start[c + 1] += start[c]
-    fill = start[:-1].copy()
-    members = np.empty(n, np.int64)
-    for i in range(n):
-        members[fill[cell_of[i]]] = i
-        fill[cell_of[i]] += 1
-    return cell_of, start, members
-
-
-@numba.njit(cache=True)
-def _neighbour_pairs(positions, radii, lower, cell_size, shape, skin):
-    """Verlet list from a cell list: all pairs i < j with |x_j − x_i| < r_i + r_j + skin,
-    as two arrays (first, second). ``cell_size`` must be ≥ 2 r_max + skin."""
-    n = positions.shape[0]
-    cell_of, start, members = _cell_list(positions, lower, cell_size, shape)
-    nz, ny = shape[2], shape[1]
-    first = np.empty(0, np.int64)
-    second = np.empty(0, np.int64)
-    count = 0
-    for filling in range(2):  # pass 0 counts, pass 1 fills
-        if filling == 1:
-            first = np.empty(count, np.int64)
-            second = np.empty(count, np.int64)
-        count = 0
-        for i in range(n):
-            c = cell_of[i]
-            cz = c % nz
-            cy = (c // nz) % ny
-            cx = c // (nz * ny)
-            for ax in range(max(cx - 1, 0), min(cx + 2, shape[0])):
-                for ay in range(max(cy - 1, 0), min(cy + 2, shape[1])):
-                    for az in range(max(cz - 1, 0), min(cz + 2, shape[2])):
-                        cell = (ax * ny + ay) * nz + az
-                        for k in range(start[cell], start[cell + 1]):
-                            j = members[k]
-                            if j <= i:
-                                continue
-                            reach = radii[i] + radii[j] + skin
-                            dx = positions[j, 0] - positions[i, 0]
-                            dy = positions[j, 1] - positions[i, 1]
-                            dz = positions[j, 2] - positions[i, 2]
-                            if dx * dx + dy * dy + dz * dz < reach * reach:
-                                if filling == 1:
-                                    first[count] = i
-                                    second[count] = j
-                                count += 1
-    return first, second
-
-
-@numba.njit(cache=True)
 def _overlap_sweep(positions, radii, first, second, kind, dimensions, measure, displacement, worst_ratio):
     """One sweep over the candidate pairs and the walls: the overlap vectors are summed into
     ``displacement`` (sphere i takes the share r_j/(r_i + r_j) of δ_ij); ``worst_ratio``
@@ -328,9 +267,38 @@ def _overlap_sweep(positions, radii, first, second, kind, dimensions, measure, d
     return energy
 
 
+_DONE, _REBUILD = 0, 1
+
+
 @numba.njit(cache=True)
-def _relax(positions, radii, kind, dimensions, lower, cell_size, shape, skin, measure, relaxation,
-           momentum, limit_ratio, max_sweeps, check_interval, stall_fraction):
+def _sweep_until_rebuild(positions, radii, first, second, built_at, half_skin, kind, dimensions, measure,
+                         relaxation, momentum, limit_ratio, max_sweeps, check_interval, stall_fraction,
+                         step, displacement, worst_ratio, sweeps, reference_energy):
+    """The sweeps of :func:`_relax` over one candidate list (``first``, ``second``, built at
+    ``built_at``): returns (``_REBUILD`` as soon as a sphere has moved more than ``half_skin``
+    since the build, or ``_DONE`` at a stop criterion; the sweep count; the reference energy).
+    ``step`` (the momentum u), ``displacement`` and ``worst_ratio`` are updated in place."""
+    while True:
+        if _moved_beyond(positions, built_at, half_skin):
+            return _REBUILD, sweeps, reference_energy
+        energy = _overlap_sweep(positions, radii, first, second, kind, dimensions, measure,
+                                displacement, worst_ratio)
+        if worst_ratio.max() <= limit_ratio or sweeps >= max_sweeps:
+            return _DONE, sweeps, reference_energy
+        if sweeps % check_interval == 0:
+            if energy > (1.0 - stall_fraction) * reference_energy:
+                return _DONE, sweeps, reference_energy
+            reference_energy = energy
+        if momentum > 0.0 and np.sum(step * displacement) < 0.0:
+            step[:] = 0.0
+        step *= momentum
+        step += relaxation * displacement
+        positions += step
+        sweeps += 1
+
+
+def _relax(positions, radii, kind, dimensions, skin, measure, relaxation, momentum, limit_ratio,
+           max_sweeps, check_interval, stall_fraction):
     """Sweep until the largest overlap ratio ≤ ``limit_ratio``, the overlap energy Σ ratio²
     has fallen by less than ``stall_fraction`` over ``check_interval`` sweeps, or
     ``max_sweeps`` sweeps. Moves ``positions`` in place; returns (sweeps, neighbour-list
@@ -339,40 +307,24 @@ def _relax(positions, radii, kind, dimensions, lower, cell_size, shape, skin, me
     Step: u ← β u + ω d, x ← x + u, with d the summed overlap vectors, ω = ``relaxation``
     and β = ``momentum`` (β = 0: the plain rule of SPEC 4.1); u is reset to zero
     whenever it points against d (u · d < 0), which keeps the iteration monotone.
-    The Verlet list is rebuilt when a sphere has moved more than skin/2 since the last build."""
+    The candidate pairs are those of :func:`dynamics.neighbours.candidate_pairs` with the
+    skin ``skin``, rebuilt when a sphere has moved more than skin/2 since the last build;
+    u, the reference energy and the sweep count carry over a rebuild."""
     n = positions.shape[0]
     displacement = np.zeros((n, 3))
     step = np.zeros((n, 3))
     worst_ratio = np.zeros(n)
-    built_at = positions.copy()
-    first, second = _neighbour_pairs(positions, radii, lower, cell_size, shape, skin)
-    builds = 1
-    reference_energy = np.inf
-    sweeps = 0
+    sweeps, builds, reference_energy = 0, 0, np.inf
     while True:
-        moved_sq = 0.0
-        for i in range(n):
-            d = (positions[i, 0] - built_at[i, 0]) ** 2 + (positions[i, 1] - built_at[i, 1]) ** 2 \
-                + (positions[i, 2] - built_at[i, 2]) ** 2
-            moved_sq = max(moved_sq, d)
-        if moved_sq > 0.25 * skin * skin:
-            built_at[:] = positions
-            first, second = _neighbour_pairs(positions, radii, lower, cell_size, shape, skin)
-            builds += 1
-        energy = _overlap_sweep(positions, radii, first, second, kind, dimensions, measure,
-                                displacement, worst_ratio)
-        if worst_ratio.max() <= limit_ratio or sweeps >= max_sweeps:
+        pairs = candidate_pairs(positions, radii, skin)
+        builds += 1
+        status, sweeps, reference_energy = _sweep_until_rebuild(
+            positions, radii, np.ascontiguousarray(pairs[:, 0]), np.ascontiguousarray(pairs[:, 1]),
+            positions.copy(), 0.5 * skin, kind, dimensions, measure, relaxation, momentum, limit_ratio,
+            max_sweeps, check_interval, stall_fraction, step, displacement, worst_ratio, sweeps,
+            reference_energy)
+        if status == _DONE:
             return sweeps, builds, worst_ratio
-        if sweeps % check_interval == 0:
-            if energy > (1.0 - stall_fraction) * reference_energy:
-                return sweeps, builds, worst_ratio
-            reference_energy = energy
-        if momentum > 0.0 and np.sum(step * displacement) < 0.0:
-            step[:] = 0.0
-        step *= momentum
-        step += relaxation * displacement
-        positions += step
-        sweeps += 1
 
 
 @numba.njit(cache=True)
@@ -396,7 +348,7 @@ def overlapping_pairs(positions, radii, measure="radius"):
     δ_ij / min(r_i, r_j) (``measure="radius"``) or 2 δ_ij / (r_i + r_j) (``"strain"``)."""
     positions = np.asarray(positions, float)
     radii = np.asarray(radii, float)
-    pairs = cKDTree(positions).query_pairs(2.0 * radii.max(), output_type="ndarray")
+    pairs = candidate_pairs(positions, radii, 0.0)
     distance = np.linalg.norm(positions[pairs[:, 1]] - positions[pairs[:, 0]], axis=1)
     delta = radii[pairs[:, 0]] + radii[pairs[:, 1]] - distance
     keep = delta > 0
@@ -558,7 +510,7 @@ def pack(
         raise ValueError(f"relaxation = {relaxation!r} must lie in (0, 1]")
     if not 0.0 <= momentum < 1.0:
         raise ValueError(f"momentum = {momentum!r} must lie in [0, 1)")
-    kind, dimensions, lower, upper = _kernel_geometry(container)
+    kind, dimensions, _, _ = _kernel_geometry(container)
     largest = float(radius_distribution.maximum)
     if 2.0 * largest > container.smallest_dimension():
         raise ValueError(
@@ -575,11 +527,8 @@ def pack(
     positions = _random_positions(container, radii, rng)
     inserted = radii.shape[0]
     skin = skin_ratio * largest
-    cell_size = 2.0 * largest + skin
-    shape = np.maximum(np.ceil((upper - lower) / cell_size).astype(np.int64), 1)
     # spatial order (by cell) keeps neighbours close in memory
-    cell_of, _, _ = _cell_list(positions, lower, cell_size, shape)
-    order = np.argsort(cell_of, kind="stable")
+    order = spatial_order(positions, 2.0 * largest + skin)
     positions, radii = np.ascontiguousarray(positions[order]), radii[order]
 
     limits = np.geomspace(first_removal_ratio, target_overlap_ratio, removal_stages)
@@ -588,8 +537,7 @@ def pack(
     for stage, (measure, limit) in enumerate(schedule):
         while True:
             sweeps, builds, worst = _relax(
-                positions, radii, kind, dimensions, lower, cell_size, shape, skin,
-                0 if measure == "radius" else 1, relaxation, momentum, limit,
+                positions, radii, kind, dimensions, skin, 0 if measure == "radius" else 1, relaxation, momentum, limit,
                 max_sweeps_per_round, check_interval, stall_fraction,
             )
             total_sweeps += sweeps

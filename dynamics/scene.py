@@ -27,7 +27,7 @@ import numpy as np
 from .bonds import attach_bonds
 from .fabric import bond_statistics, create_bonds
 from .materials import Materials, check_pairs_defined, materials_from_tables
-from .packing import Box, Cylinder, Packing, UniformRadii, pack
+from .packing import PACKING_VERSION, Box, Cylinder, Packing, UniformRadii, pack
 from .state import State
 from .strengths import bond_strengths
 
@@ -309,12 +309,14 @@ def make_packing(p: SceneParameters, cache_path=None, container=None) -> Packing
     """Collective-rearrangement packing of the specimen (SPEC 4.1), seeded by ``p.seed``, in
     ``container`` (default: the specimen's ``mould``).
 
-    With ``cache_path`` an existing packing file made from the same mould, radii and seed is
-    loaded instead, and a new one is saved there.
+    With ``cache_path`` an existing packing file made from the same mould, radii and seed by the
+    same packing algorithm (``packing.PACKING_VERSION``) is loaded instead; otherwise — no file, a
+    file of another scene, or one written by another version, whose packing of the seed differs —
+    the packing is made anew and saved there, replacing the file.
     """
     container = mould(p) if container is None else container
     key = {"container": str(container), "radius_min_m": p.radius_min_m, "radius_max_m": p.radius_max_m,
-           "seed": p.seed}
+           "seed": p.seed, "packing_version": PACKING_VERSION}
     if cache_path is not None and Path(cache_path).exists():
         cached = Packing.load(cache_path)
         if cached.stats.get("key") == key:

@@ -105,6 +105,40 @@ def study_parameters(args):
     return base if "time_step_s" in given else replace(base, time_step_s="auto")
 
 
+def list_finished_runs(plan, out):
+    """Rewrite ``results.csv`` after an interrupt so that it lists every run finished on disk.
+
+    Its rows are written as results reach this process, but a worker renames a run's folder
+    before its result arrives, and runs under way when Ctrl-C came may finish while the cluster
+    closes: such runs are on disk, not in the table. Rows already listed are kept as they are.
+    """
+    import csv
+    import json
+
+    from .sweep import result_row, write_results
+
+    path = out / "results.csv"
+    listed = {}
+    if path.exists():
+        with open(path, newline="") as handle:
+            listed = {row["run"]: row for row in csv.DictReader(handle)}
+    rows = []
+    for index, spec in enumerate(plan.specs):
+        folder = out / "runs" / spec.folder_name
+        if spec.folder_name not in listed and (folder / "summary.json").is_file():
+            try:
+                if json.loads((folder / "params.json").read_text()).get("identity") == spec.identity():
+                    summary = json.loads((folder / "summary.json").read_text())
+                    listed[spec.folder_name] = result_row(plan, index, {"status": "finished", "how": "new",
+                                                                        "summary": summary})
+            except (OSError, ValueError):
+                pass
+        if spec.folder_name in listed:
+            rows.append(listed[spec.folder_name])
+    if rows:
+        write_results(path, rows)
+
+
 def sweep_command(args):
     from ..cli import check_output_folder
     from .sweep import plan_study, run_sweep
@@ -131,6 +165,7 @@ def sweep_command(args):
     except ValueError as error:
         return _fail(error)
     except KeyboardInterrupt:
+        list_finished_runs(plan, out)
         print(f"\ninterrupted: finished runs are in {out}/runs and results.csv lists them; the same command "
               "continues the study (finished runs reused, interrupted ones resumed)", file=sys.stderr)
         return INTERRUPTED

@@ -101,6 +101,7 @@ class DaskExecutor:
                                         silence_logs=logging.ERROR if self.silence_logs else logging.WARNING,
                                         env=_worker_environment(self.threads))
             self.client = Client(self.cluster)
+            self.client.register_plugin(_ignore_interrupts_plugin(), name="bondframe-ignore-sigint")
         else:
             try:
                 self.client = Client(self.address, timeout=10)
@@ -145,6 +146,29 @@ class DaskExecutor:
             pending = [f for f in futures if not f.done()]
             if pending:
                 self.client.cancel(pending)
+
+
+def _ignore_interrupts_plugin():
+    """A worker plugin that makes its worker process ignore SIGINT (LocalCluster workers only).
+
+    A Ctrl-C in a terminal reaches the whole foreground process group, the LocalCluster worker
+    processes included: each would die on its own with a KeyboardInterrupt traceback from its
+    event loop. The command alone handles the interrupt: it cancels the pending runs and closes
+    the cluster; each nanny gives the run under way ≈ 4 s to end, then kills its worker (the run
+    keeps its last checkpoint and resumes on the next start). Workers of a cluster given by
+    ``--scheduler`` are someone else's processes and keep their own handling.
+    """
+    from distributed import WorkerPlugin
+
+    class IgnoreInterrupts(WorkerPlugin):
+        def setup(self, worker):
+            import signal
+            import threading
+
+            if threading.current_thread() is threading.main_thread():
+                signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    return IgnoreInterrupts()
 
 
 def _worker_environment(threads) -> dict:

@@ -7,7 +7,8 @@ in its TOML/JSON scene file,
 - ``[materials.NAME]``: a particle material (``PARTICLE_KEYS``), optionally ``like = "OTHER"``
   to start from another one; types are numbered 0 (concrete), then in the order given;
 - ``[bonds."A-B"]``: the bonds between types A and B, unordered (``BOND_KEYS``), optionally
-  ``like = "C-D"``; ``bonded = false`` says that A and B are never bonded. A pair of types
+  ``like = "C-D"``; ``bonded = false`` says that A and B are never bonded; the softening-law
+  keys (``OPTIONAL_BOND_KEYS``) default to the scene's own values. A pair of types
   that can meet in the specimen must be defined: nothing defaults silently;
 - ``[[regions]]`` with ``material``, ``lower_m`` and ``upper_m``: particles whose centres lie in
   that axis-aligned box [m] get the material (later regions win; the rest stay concrete).
@@ -29,7 +30,11 @@ BOND_KEYS = {"youngs_modulus_pa": "bond_youngs_modulus_pa", "poisson_ratio": "bo
              "shear_factor": "bond_shear_factor", "tensile_strength_pa": "bond_tensile_strength_pa",
              "compressive_strength_pa": "bond_compressive_strength_pa", "shear_strength_pa": "bond_shear_strength_pa",
              "tensile_variation": "bond_tensile_variation", "compressive_variation": "bond_compressive_variation",
-             "shear_variation": "bond_shear_variation", "radius_multiplier": "bond_radius_multiplier"}
+             "shear_variation": "bond_shear_variation", "radius_multiplier": "bond_radius_multiplier",
+             "softening_onset": "bond_softening_onset", "fracture_energy_j_m2": "bond_fracture_energy_j_m2"}
+#: Bond keys a pair table may leave out: they default to the scene's own flat key (the softening
+#: law's parameters, used only when the scene's ``bond_law`` is "softening").
+OPTIONAL_BOND_KEYS = ("softening_onset", "fracture_energy_j_m2")
 BASE = "concrete"
 
 
@@ -114,15 +119,20 @@ def _check_bond(values, where):
             raise ValueError(f"{where}: {key} = {values[key]:g} must be > 0")
     if not -1.0 < values["poisson_ratio"] < 0.5:
         raise ValueError(f"{where}: poisson_ratio = {values['poisson_ratio']:g} must lie in (-1, 0.5)")
-    for key in ("shear_factor", "tensile_variation", "compressive_variation", "shear_variation"):
+    for key in ("shear_factor", "tensile_variation", "compressive_variation", "shear_variation",
+                "fracture_energy_j_m2"):
         if not (np.isfinite(values[key]) and values[key] >= 0):
             raise ValueError(f"{where}: {key} = {values[key]:g} must be finite and >= 0")
+    if not 0.0 < values["softening_onset"] <= 1.0:
+        raise ValueError(f"{where}: softening_onset = {values['softening_onset']:g} must lie in (0, 1]")
 
 
-def _table(entries, like_of, keys, where, check):
-    """Complete one material or pair table: ``like`` first, then the given keys; all keys needed."""
+def _table(entries, like_of, keys, where, check, defaults=None):
+    """Complete one material or pair table: ``defaults``, then ``like``, then the given keys; all
+    keys needed."""
     entries = dict(entries)
-    values = dict(like_of(entries.pop("like"))) if "like" in entries else {}
+    values = dict(defaults or {})
+    values.update(like_of(entries.pop("like")) if "like" in entries else {})
     for key, value in entries.items():
         if key not in keys:
             raise ValueError(f"{where}: unknown key {key!r}; known: {', '.join(keys)}")
@@ -179,7 +189,8 @@ def materials_from_tables(p, materials=None, bonds=None, regions=None, source="s
                 raise ValueError(f"{where}: like = {other!r} names no bonded pair defined before it")
             return table.bond[source_pair]
 
-        table.bond[pair] = _table(entries, like, BOND_KEYS, where, _check_bond)
+        defaults = {key: table.bond[(0, 0)][key] for key in OPTIONAL_BOND_KEYS}
+        table.bond[pair] = _table(entries, like, BOND_KEYS, where, _check_bond, defaults)
     for k, region in enumerate(regions or []):
         where = f"{source}: region {k}"
         if not isinstance(region, dict) or set(region) != {"material", "lower_m", "upper_m"}:

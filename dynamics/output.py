@@ -28,6 +28,8 @@ DEFAULT_QUANTITIES = {
 }
 
 BREAK_LOG_COLUMNS = ("time", "bond", "mode", "x", "y", "z", "pair")
+#: the extra column of a softening run: the energy the bond dissipated to its removal [J]
+SOFTENING_LOG_COLUMN = "dissipated_energy_j"
 
 
 def save_checkpoint(path, engine, extras=None):
@@ -168,7 +170,7 @@ class RunOutput:
                 csv.writer(handle).writerow(["step", "time", *self.quantities])
             self._write_series(engine)
             with open(log, "w", newline="") as handle:
-                csv.writer(handle).writerow(BREAK_LOG_COLUMNS)
+                csv.writer(handle).writerow(BREAK_LOG_COLUMNS + ((SOFTENING_LOG_COLUMN,) if self._softening else ()))
         self._events_written = len(self.bonds.break_events) if self.bonds is not None else 0
         self._last_checkpoint = (state.step, clock.perf_counter(), 0.0)
         if self.checkpoint_every and not engine.resumed:
@@ -198,7 +200,11 @@ class RunOutput:
         with open(self.directory / "series.csv", "a", newline="") as handle:
             csv.writer(handle).writerow(row)
 
-    def _write_events(self):
+    @property
+    def _softening(self):
+        return bool(getattr(self.bonds, "softening", False))
+
+    def _write_events(self, engine):
         if self.bonds is None or len(self.bonds.break_events) == self._events_written:
             return
         new = self.bonds.break_events[self._events_written:]
@@ -206,12 +212,13 @@ class RunOutput:
             writer = csv.writer(handle)
             for time, bond, mode, x, y, z in new:
                 pair = "" if self.bond_labels is None else self.bond_labels[bond]
-                writer.writerow([repr(time), bond, BREAK_MODES[mode], repr(x), repr(y), repr(z), pair])
+                energy = [repr(float(engine.state.bond_dissipated_energy[bond]))] if self._softening else []
+                writer.writerow([repr(time), bond, BREAK_MODES[mode], repr(x), repr(y), repr(z), pair, *energy])
         self._events_written += len(new)
 
     def after_step(self, engine):
         step = engine.state.step
-        self._write_events()
+        self._write_events(engine)
         if self.series_every and step % self.series_every == 0:
             self._write_series(engine)
         if self.snapshot_every and step % self.snapshot_every == 0:
@@ -222,7 +229,7 @@ class RunOutput:
     def flush(self, engine):
         """End of a run or an interrupt at a step boundary: log pending events, checkpoint
         (unless this very step was just checkpointed)."""
-        self._write_events()
+        self._write_events(engine)
         if not (self.checkpoints_written and self._last_checkpoint[0] == engine.state.step):
             self.checkpoint(engine)
 

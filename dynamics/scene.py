@@ -27,11 +27,14 @@ import numpy as np
 from .bonds import attach_bonds
 from .fabric import bond_statistics, create_bonds
 from .materials import Materials, check_pairs_defined, materials_from_tables
+from .softening import check_law_parameters
 from .packing import PACKING_VERSION, Box, Cylinder, Packing, UniformRadii, pack
 from .state import State
 from .strengths import bond_strengths
 
 SHAPES = ("cylinder", "prism", "disc")
+#: the bond laws a scene can choose (``bond_law``)
+BOND_LAWS = ("brittle", "softening")
 #: Radii of the reference specimen, uniform on [1.28, 3.02] mm (SPEC 4.2): r_av = 2.15 mm.
 REFERENCE_RADII = UniformRadii(1.28e-3, 3.02e-3)
 #: Dispersion factor d_f = (r_max − r_min)/r_av, kept by the coarse and fine variants (SPEC 4.2).
@@ -67,6 +70,10 @@ class SceneParameters:
     bond_compressive_variation: float = 0.8         #: ζ_C
     bond_tensile_variation: float = 0.8             #: ζ_T
     bond_shear_variation: float = 0.8               #: ζ_S
+    bond_law: str = "brittle"                       #: "brittle" (SPEC 1) or "softening" (dynamics.softening)
+    bond_softening_onset: float = 0.6               #: φ: damage starts at this fraction of the strength
+    bond_fracture_energy_j_m2: float = 60.0         #: G_f per unit bond area [J/m²]
+    bond_removal_damage: float = 0.999              #: D_max: a softening bond is removed at D ≥ D_max
     strength_distribution: str = "resample"         #: "resample" (truncated) or "clip"
     # particles, Hertz–Mindlin (SPEC 3.4)
     particle_youngs_modulus_pa: float = 40e9        #: E_p
@@ -103,6 +110,10 @@ def check_parameters(p: SceneParameters):
     """Raise ValueError naming the first parameter out of its range."""
     if p.shape not in SHAPES:
         raise ValueError(f"shape = {p.shape!r} must be one of {SHAPES}")
+    if p.bond_law not in BOND_LAWS:
+        raise ValueError(f"bond_law = {p.bond_law!r} must be one of {', '.join(BOND_LAWS)}")
+    check_law_parameters(p.bond_softening_onset, p.bond_fracture_energy_j_m2, p.bond_removal_damage,
+                         "bond_softening_onset, bond_fracture_energy_j_m2, bond_removal_damage")
     if p.strength_distribution not in ("resample", "clip"):
         raise ValueError(f"strength_distribution = {p.strength_distribution!r} must be 'resample' or 'clip'")
     positive = ("diameter_m", "height_m", "radius_min_m", "radius_max_m", "density_kg_m3",
@@ -355,7 +366,8 @@ def build_specimen(p: SceneParameters, packing: Packing | None = None, type_id=0
                                p.bond_shear_strength_pa, p.bond_tensile_variation, p.bond_compressive_variation,
                                p.bond_shear_variation, seed=p.seed, method=p.strength_distribution)
     attach_bonds(state, pairs, p.bond_youngs_modulus_pa, p.bond_poisson_ratio, radius=bond_radii,
-                 shear_factor=p.bond_shear_factor, strengths=strengths)
+                 shear_factor=p.bond_shear_factor, strengths=strengths,
+                 softening=(p.bond_softening_onset, p.bond_fracture_energy_j_m2) if p.bond_law == "softening" else None)
     return Specimen(state, packing, p, _fabric(positions, radii, pairs, packing))
 
 
@@ -384,7 +396,8 @@ def _build_multi_material(p: SceneParameters, packing: Packing, materials: Mater
     pairs, base_radii = create_bonds(positions, radii, p.contact_radius_multiplier, 1.0, type_id, bonded)
     kinds = np.sort(type_id[pairs], axis=1)
     columns = {key: np.empty(len(pairs)) for key in ("youngs_modulus_pa", "poisson_ratio", "shear_factor",
-                                                        "radius_multiplier")}
+                                                        "radius_multiplier", "softening_onset",
+                                                        "fracture_energy_j_m2")}
     strengths = np.empty((len(pairs), 3))
     for a, b in bonded:
         these = np.flatnonzero((kinds[:, 0] == a) & (kinds[:, 1] == b))
@@ -397,7 +410,8 @@ def _build_multi_material(p: SceneParameters, packing: Packing, materials: Mater
             seed=np.random.SeedSequence((p.seed, a, b)), method=p.strength_distribution).as_columns()
     attach_bonds(state, pairs, columns["youngs_modulus_pa"], columns["poisson_ratio"],
                  radius=columns["radius_multiplier"] * base_radii, shear_factor=columns["shear_factor"],
-                 strengths=strengths)
+                 strengths=strengths, softening=(columns["softening_onset"], columns["fracture_energy_j_m2"])
+                 if p.bond_law == "softening" else None)
     fabric = _fabric(positions, radii, pairs, packing)
     fabric["particles_by_material"] = {name: int(np.count_nonzero(type_id == t)) for t, name in enumerate(materials.names)}
     fabric["bonds_by_pair"] = {materials.pair_name(a, b): int(np.count_nonzero((kinds[:, 0] == a) & (kinds[:, 1] == b)))

@@ -78,7 +78,8 @@ def physics_components(state, p: SceneParameters, walls=(), parallel=None, mater
     ``parallel``: threaded bond kernels (None: ``BondForces`` decides by the bond count);
     ``materials``: contact parameters by type pair (``Materials.contact_tables``) instead of ``p``'s.
     """
-    bonds = BondForces(state, parallel=parallel)
+    bonds = BondForces(state, parallel=parallel, softening=p.bond_law == "softening",
+                       removal_damage=p.bond_removal_damage)
     if materials is not None and not materials.single:
         parameters = ContactParameters(*materials.contact_tables())
     else:

@@ -52,12 +52,12 @@ def batch_phases(phases, state_arrays, constants, accumulator, work):
     for start in range(0, bonds.shape[0], n):
         count = min(n, bonds.shape[0] - start)
         bond_kernels.load_bond_batch(start, count, positions, velocities, angular_velocities, bonds, axes, forces,
-                                     constants, True, False, damage, work)
+                                     constants, True, damage, work)
         if phases >= 2:
-            bond_kernels.advance_bond_batch(count, 0.0, True, True, False, 1.0, work)
+            bond_kernels.advance_bond_batch(count, 0.0, True, True, 1.0, work)
         if phases >= 3:
             bond_kernels.store_bond_batch(start, count, positions, velocities, angular_velocities, 0.0, bonds,
-                                          intact, axes, forces, True, True, False, 1.0, constants, 0.0, break_time,
+                                          intact, axes, forces, True, True, 1.0, constants, 0.0, break_time,
                                           break_mode, damage, dissipated, accumulator, work)
 
 

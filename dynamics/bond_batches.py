@@ -13,12 +13,17 @@ stiffness terms, the four failure coefficients and, for the softening law, its t
 """
 from __future__ import annotations
 
+import types
+
 import numpy as np
 from numba import njit, prange
 
 from .bond_law import beta_end_and_loads, failure_mode, incremental_update
 from .softening import soften
 from .threads import serial_and_parallel
+
+#: which law the batch chain is compiled for: False here (brittle), True in ``_softening_variant``
+_SOFTENING = False
 
 #: Bonds per batch of the vectorised kernel: their inputs are copied into a (fields, batch)
 #: work buffer, so that the arithmetic runs over contiguous lanes (SIMD) with no array
@@ -153,14 +158,14 @@ def slice_bounds(count, index, slices):
 
 @njit(cache=True, inline="always")
 def load_bond_batch(first, count, positions, velocities, angular_velocities, bonds, axes, forces, constants,
-                    breakable, softening, damage, work):
+                    breakable, damage, work):
     """Copy the inputs of bonds first … first + count − 1 (first a multiple of BOND_BATCH) into the
     rows of ``work``, one lane per bond; the constants are one block of ``batched_constants`` (the
-    failure coefficients only if ``breakable``, the law's only if ``softening``). An element loop:
+    failure coefficients only if ``breakable``, the law's only if softening). An element loop:
     a numba slice assignment copies slower."""
     n = BOND_BATCH
     block = first // n
-    rows = SOFTENING_CONSTANT_ROWS if softening else (BRITTLE_CONSTANT_ROWS if breakable else _COEFFICIENTS - _TERMS)
+    rows = SOFTENING_CONSTANT_ROWS if _SOFTENING else (BRITTLE_CONSTANT_ROWS if breakable else _COEFFICIENTS - _TERMS)
     for k in range(rows * n):
         work[_TERMS * n + k] = constants[block, k]
     for lane in range(count):
@@ -176,12 +181,12 @@ def load_bond_batch(first, count, positions, velocities, angular_velocities, bon
             work[(_AXES + 3 + a) * n + lane] = axes[b, 1, a]
         for k in range(6):
             work[(_FORCE + k) * n + lane] = forces[b, k]
-        if softening:
+        if _SOFTENING:
             work[_DAMAGE * n + lane] = damage[b]
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract", "arcp"})
-def advance_bond_batch(count, dt, midpoint, breakable, softening, removal_damage, work):
+def advance_bond_batch(count, dt, midpoint, breakable, removal_damage, work):
     """SPEC 3.3 steps 1–5 and the bond law for the ``count`` lanes of ``work``: new x̂, ŷ and F_α
     in place, the nine end loads, the failure mode (0 = holds), the axial spin φ and, softening,
     the new D and the energy dissipated. Reads and writes ``work`` only, at fixed row offsets,
@@ -206,7 +211,7 @@ def advance_bond_batch(count, dt, midpoint, breakable, softening, removal_damage
             (work[g], work[g + n], work[g + 2 * n], work[g + 3 * n], work[g + 4 * n], work[g + 5 * n]),
             old, terms, dt, midpoint, True)
         outcome = bond_outcome(update, old, terms, (work[k], work[k + n], work[k + 2 * n], work[k + 3 * n]),
-                               (work[w], work[w + n]), work[d], breakable, softening, removal_damage)
+                               (work[w], work[w + n]), work[d], breakable, _SOFTENING, removal_damage)
         f0, f1, f2, f3, f4, f5, _, xnx, xny, xnz, ynx, yny, ynz, _, _, _, spin = update
         work[g], work[g + n], work[g + 2 * n] = xnx, xny, xnz
         work[g + 3 * n], work[g + 4 * n], work[g + 5 * n] = ynx, yny, ynz
@@ -218,15 +223,15 @@ def advance_bond_batch(count, dt, midpoint, breakable, softening, removal_damage
         work[o + 6 * n], work[o + 7 * n], work[o + 8 * n] = outcome[7], outcome[8], outcome[9]
         work[_MODE * n + lane] = outcome[0]
         work[_SPIN * n + lane] = spin
-        if softening:
+        if _SOFTENING:
             work[d] = outcome[11]
             work[_DISSIPATED * n + lane] = outcome[12]
 
 
 @njit(cache=True, inline="always")
 def store_bond_batch(first, count, positions, velocities, angular_velocities, dt, bonds, intact, axes, forces,
-                     midpoint, breakable, softening, removal_damage, constants, time, break_time, break_mode,
-                     damage, dissipated, accumulator, work):
+                     midpoint, breakable, removal_damage, constants, time, break_time, break_mode, damage,
+                     dissipated, accumulator, work):
     """Write the batch's results back for its intact bonds: x̂, ŷ and F_α (softening: D, and the
     energy dissipated added to ``dissipated``); then mark the broken ones, add the others' end
     loads to ``accumulator``; a lane with |φ| > ``SERIES_SPIN_LIMIT`` is redone by ``update_bond``.
@@ -238,16 +243,16 @@ def store_bond_batch(first, count, positions, velocities, angular_velocities, dt
         if not intact[b]:
             continue
         if abs(work[_SPIN * n + lane]) > SERIES_SPIN_LIMIT:
-            breaks += _redo_bond(b, positions, velocities, angular_velocities, dt, bonds, intact, axes, forces,
-                                 midpoint, breakable, softening, removal_damage, constants, time, break_time,
-                                 break_mode, damage, dissipated, accumulator)
+            breaks += redo_bond(b, positions, velocities, angular_velocities, dt, bonds, intact, axes, forces,
+                                midpoint, breakable, removal_damage, constants, time, break_time, break_mode,
+                                damage, dissipated, accumulator)
             continue
         for a in range(3):
             axes[b, 0, a] = work[(_AXES + a) * n + lane]
             axes[b, 1, a] = work[(_AXES + 3 + a) * n + lane]
         for k in range(6):
             forces[b, k] = work[(_FORCE + k) * n + lane]
-        if softening:
+        if _SOFTENING:
             damage[b] = work[_DAMAGE * n + lane]
             dissipated[b] += work[_DISSIPATED * n + lane]
         # the same as settle_bond, written out: packing the lane into a tuple made this loop slower
@@ -266,20 +271,20 @@ def store_bond_batch(first, count, positions, velocities, angular_velocities, dt
 
 
 @njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
-def _redo_bond(b, positions, velocities, angular_velocities, dt, bonds, intact, axes, forces, midpoint, breakable,
-               softening, removal_damage, constants, time, break_time, break_mode, damage, dissipated, accumulator):
+def redo_bond(b, positions, velocities, angular_velocities, dt, bonds, intact, axes, forces, midpoint, breakable,
+              removal_damage, constants, time, break_time, break_mode, damage, dissipated, accumulator):
     """Bond b by libm cos/sin with its constants from the batch layout; returns 1 if it broke."""
     c = constants
     terms = (_constant(c, b, 0), _constant(c, b, 1), _constant(c, b, 2), _constant(c, b, 3), _constant(c, b, 4),
              _constant(c, b, 5))
     coefficients = (_constant(c, b, 6), _constant(c, b, 7), _constant(c, b, 8), _constant(c, b, 9))
-    law = (_constant(c, b, 10), _constant(c, b, 11)) if softening else (1.0, 0.0)
+    law = (_constant(c, b, 10), _constant(c, b, 11)) if _SOFTENING else (1.0, 0.0)
     old = (forces[b, 0], forces[b, 1], forces[b, 2], forces[b, 3], forces[b, 4], forces[b, 5])
     update = update_bond(b, positions, velocities, angular_velocities, dt, bonds, axes, forces, terms, midpoint)
-    outcome = bond_outcome(update, old, terms, coefficients, law, damage[b] if softening else 0.0, breakable,
-                           softening, removal_damage)
+    outcome = bond_outcome(update, old, terms, coefficients, law, damage[b] if _SOFTENING else 0.0, breakable,
+                           _SOFTENING, removal_damage)
     store_bond(b, update, axes, forces)
-    if softening:
+    if _SOFTENING:
         damage[b] = outcome[11]
         dissipated[b] += outcome[12]
     return settle_bond(b, outcome, bonds, intact, time, break_time, break_mode, accumulator)
@@ -287,24 +292,24 @@ def _redo_bond(b, positions, velocities, angular_velocities, dt, bonds, intact, 
 
 @njit(cache=True)
 def update_bond_slice(first, last, positions, velocities, angular_velocities, dt, bonds, intact, axes, forces,
-                      midpoint, breakable, softening, removal_damage, constants, time, break_time, break_mode,
-                      damage, dissipated, accumulator, work):
+                      midpoint, breakable, removal_damage, constants, time, break_time, break_mode, damage,
+                      dissipated, accumulator, work):
     """Bonds first … last − 1 in batches of ``BOND_BATCH``: load, advance (SIMD), store."""
     breaks = 0
     for start in range(first, last, BOND_BATCH):
         count = min(BOND_BATCH, last - start)
         load_bond_batch(start, count, positions, velocities, angular_velocities, bonds, axes, forces, constants,
-                        breakable, softening, damage, work)
-        advance_bond_batch(count, dt, midpoint, breakable, softening, removal_damage, work)
+                        breakable, damage, work)
+        advance_bond_batch(count, dt, midpoint, breakable, removal_damage, work)
         breaks += store_bond_batch(start, count, positions, velocities, angular_velocities, dt, bonds, intact,
-                                   axes, forces, midpoint, breakable, softening, removal_damage, constants, time,
-                                   break_time, break_mode, damage, dissipated, accumulator, work)
+                                   axes, forces, midpoint, breakable, removal_damage, constants, time, break_time,
+                                   break_mode, damage, dissipated, accumulator, work)
     return breaks
 
 
 def _update_bonds(positions, velocities, angular_velocities, dt, bonds, intact, axes, forces, midpoint, breakable,
-                  softening, removal_damage, constants, time, break_time, break_mode, damage, dissipated,
-                  accumulators, workspaces):
+                  removal_damage, constants, time, break_time, break_mode, damage, dissipated, accumulators,
+                  workspaces):
     """Every intact bond, its end loads summed into ``accumulators`` (slices, n, 6); returns how many broke.
 
     The bonds are split into as many contiguous slices as there are accumulators, run in
@@ -316,8 +321,8 @@ def _update_bonds(positions, velocities, angular_velocities, dt, bonds, intact, 
     for s in prange(slices):
         first, last = slice_bounds(bonds.shape[0], s, slices)
         broken += update_bond_slice(first, last, positions, velocities, angular_velocities, dt, bonds, intact,
-                                    axes, forces, midpoint, breakable, softening, removal_damage, constants, time,
-                                    break_time, break_mode, damage, dissipated, accumulators[s], workspaces[s])
+                                    axes, forces, midpoint, breakable, removal_damage, constants, time, break_time,
+                                    break_mode, damage, dissipated, accumulators[s], workspaces[s])
     return broken
 
 
@@ -372,4 +377,24 @@ def _add_accumulated(accumulators, rows, forces, moments):
 
 KERNEL_OPTIONS = dict(error_model="numpy", fastmath={"contract", "arcp"})
 update_bonds_serial, update_bonds_parallel = serial_and_parallel(_update_bonds, **KERNEL_OPTIONS)
+
+
+def _softening_variant():
+    """The batch chain compiled again with ``_SOFTENING = True``: copies of the kernels whose globals
+    say so (numba freezes globals as constants), so each law gets a branch-free loop of its own and
+    the brittle kernels stay what they were. Returns (serial, parallel) of ``_update_bonds``."""
+    namespace = dict(globals(), _SOFTENING=True)
+    for name in ("load_bond_batch", "advance_bond_batch", "store_bond_batch", "redo_bond", "update_bond_slice"):
+        dispatcher = globals()[name]
+        function = types.FunctionType(dispatcher.py_func.__code__, namespace, name + "_softening")
+        function.__qualname__ = name + "_softening"
+        options = {key: value for key, value in dispatcher.targetoptions.items() if key != "nopython"}
+        namespace[name] = njit(**options)(function)
+    function = types.FunctionType(_update_bonds.__code__, namespace, "_update_bonds_softening")
+    function.__qualname__ = "_update_bonds_softening"
+    return serial_and_parallel(function, **KERNEL_OPTIONS)
+
+
+#: the chain of the softening law (``dynamics.softening``): same arguments as ``update_bonds_*``
+softening_update_bonds_serial, softening_update_bonds_parallel = _softening_variant()
 add_accumulated_serial, add_accumulated_parallel = serial_and_parallel(_add_accumulated, **KERNEL_OPTIONS)

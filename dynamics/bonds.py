@@ -23,8 +23,9 @@ from bondframe import Frame
 from bondframe.element import STIFFNESS_ENTRIES, bond_stresses, circular_bond_stiffness, stiffness_from_terms
 
 from .bond_batches import (BATCH_ROWS, BOND_BATCH, SERIES_SPIN_LIMIT, add_accumulated_parallel,  # noqa: F401
-                           add_accumulated_serial, batched_constants, slice_rows, update_bonds_one_by_one,
-                           update_bonds_parallel, update_bonds_serial)
+                           add_accumulated_serial, batched_constants, slice_rows, softening_update_bonds_parallel,
+                           softening_update_bonds_serial, update_bonds_one_by_one, update_bonds_parallel,
+                           update_bonds_serial)
 from .bond_law import failure_coefficients
 from .softening import REMOVAL_DAMAGE, check_law_parameters, law_constants
 from .state import State
@@ -220,10 +221,13 @@ class BondForces:
             return
         if state.bond_stiffness_terms is not self._terms:
             self._read_terms(state)
-        update = update_bonds_parallel if self.parallel else update_bonds_serial
+        if self.softening:
+            update = softening_update_bonds_parallel if self.parallel else softening_update_bonds_serial
+        else:
+            update = update_bonds_parallel if self.parallel else update_bonds_serial
         broken = update(state.positions, state.velocities, state.angular_velocities, float(dt), state.bonds,
                         state.bond_intact, state.bond_axes, state.bond_alpha_forces, self.midpoint, self.breakable,
-                        self.softening, self.removal_damage, self.constants, float(state.time),
+                        self.removal_damage, self.constants, float(state.time),
                         state.bond_break_time, state.bond_break_mode, state.bond_damage,
                         state.bond_dissipated_energy, self.accumulators, self.workspaces)
         self._add_loads(state, forces, moments)

@@ -166,7 +166,7 @@ def test_the_batch_kernel_returns_the_number_of_bonds_it_broke(parallel):
     kernel = bond_kernels.update_bonds_parallel if parallel else bond_kernels.update_bonds_serial
     b = batched
     count = kernel(b.positions, b.velocities, b.angular_velocities, dt, b.bonds, b.bond_intact, b.bond_axes,
-                   b.bond_alpha_forces, True, True, False, 1.0, c.constants, 1.0, b.bond_break_time,
+                   b.bond_alpha_forces, True, True, 1.0, c.constants, 1.0, b.bond_break_time,
                    b.bond_break_mode, b.bond_damage, b.bond_dissipated_energy, c.accumulators, c.workspaces)
     r = reference
     expected = bond_kernels.update_bonds_one_by_one(

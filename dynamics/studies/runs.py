@@ -32,10 +32,11 @@ from pathlib import Path
 import numpy as np
 
 from ..output import run_status, write_json_atomic
+from ..packing import PACKING_VERSION
 from ..scene import SceneParameters, check_specimen_for, make_packing, parameters_from_mapping
 
 #: Version of the identity layout; part of the hash so a changed layout never matches old folders.
-IDENTITY_FORMAT = 1
+IDENTITY_FORMAT = 2
 #: Laboratory tests a study can run (platen tests with the SPEC 4.3 bulk properties).
 STUDY_TESTS = ("uniaxial", "cube")
 #: Files of a finished run that a study does not need (snapshots, checkpoint); removed unless kept.
@@ -87,9 +88,10 @@ class RunSpec:
 
 
 def run_identity(test: str, parameters: SceneParameters, strain_per_sample: float) -> dict:
-    """Exactly the inputs that decide a run's results, as plain JSON values."""
+    """Exactly the inputs that decide a run's results, as plain JSON values (with the packing
+    algorithm's version: a run on an older packing of the same seed is not the same run)."""
     return {"format": IDENTITY_FORMAT, "test": test, "parameters": parameters.as_dict(),
-            "options": {"strain_per_sample": float(strain_per_sample)}}
+            "options": {"strain_per_sample": float(strain_per_sample)}, "packing_version": PACKING_VERSION}
 
 
 def identity_hash(identity: dict) -> str:

@@ -229,6 +229,10 @@ def _type_table(value, n_types, what):
         raise ValueError(f"{what} must be a scalar or a square table indexed by type_id; got shape {table.shape}")
     if table.shape[0] < n_types:
         raise ValueError(f"{what} table covers {table.shape[0]} particle types but type_id goes up to {n_types - 1}")
+    bad = np.argwhere(~np.isfinite(table))
+    if bad.size:
+        a, b = (int(i) for i in bad[0])
+        raise ValueError(f"{what} table entry [{a}, {b}] (types {a}–{b}) is {table[a, b]!r}: it must be a finite number")
     if not np.allclose(table, table.T):
         raise ValueError(f"{what} table must be symmetric (type A–B equals B–A)")
     return table

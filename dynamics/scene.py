@@ -71,8 +71,8 @@ class SceneParameters:
     bond_tensile_variation: float = 0.8             #: ζ_T
     bond_shear_variation: float = 0.8               #: ζ_S
     bond_law: str = "brittle"                       #: "brittle" (SPEC 1) or "softening" (dynamics.softening)
-    bond_softening_onset: float = 0.6               #: φ: damage starts at this fraction of the strength
-    bond_fracture_energy_j_m2: float = 60.0         #: G_f per unit bond area [J/m²]
+    bond_softening_onset: float = 0.05              #: φ: damage starts at this fraction of the strength
+    bond_fracture_energy_j_m2: float = 2500.0       #: G_f per unit bond area [J/m²] (both: examples/softening_concrete.toml)
     bond_removal_damage: float = 0.999              #: D_max: a softening bond is removed at D ≥ D_max
     strength_distribution: str = "resample"         #: "resample" (truncated) or "clip"
     # particles, Hertz–Mindlin (SPEC 3.4)

@@ -1,0 +1,158 @@
+"""Benchmark: the concrete the softening bond law gives (issue 12 §4) → JSON on stdout and a figure.
+
+Usage: python benchmarks/softening_reference.py [--preset reference] [--seeds 0 1 2 3 4]
+           [--set bond_softening_onset=0.35 --set bond_fracture_energy_j_m2=900 ...]
+           [--laws brittle softening] [--brazilian] [--out DIR] [--figure PNG]
+
+For each seed the uniaxial test of ``--preset`` with ``bond_law = "softening"`` and the ``--set``
+values (time step "auto", as studies use), and with ``--laws brittle softening`` the same packing
+and strengths with the brittle law too. Per run it reports f_c′, ε_c, E_c(0.4), the secant modulus at the peak over
+E_c(0.4), the RMS over 0 ≤ ε ≤ ε_c of (σ − σ_EC2)/f_c′ with the Eurocode 2 curve drawn at the
+simulated f_c′, ε_c against Eurocode's ε_c1, and the strain at which σ fell to 0.5 f_c′ over ε_c (a lower bound — the end
+strain — when the test ended at ``stop_strain_factor`` ε_c first: ``half_stress_reached`` false).
+``--brazilian`` adds the splitting test of the disc of the same diameter (preset ``disc`` for
+``reference``, ``disc_small`` for ``small``) with the same parameters: f_ct,sp / f_c′.
+The targets of issue 12 §4 are in ``TARGETS``; the summary says which are met.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from dynamics import eurocode
+from dynamics.labtests.brazilian import run_brazilian
+from dynamics.labtests.uniaxial import run_platen_test
+from dynamics.output import read_series
+from dynamics.scene import build_specimen, make_packing, preset
+
+DISC_OF = {"reference": "disc", "small": "disc_small"}
+TARGETS = {"strain_at_peak": (0.0020, 0.0028), "strain_over_eurocode": (0.85, 1.15),
+           "secant_at_peak_over_e04": (0.0, 0.75), "ascending_rms_over_fc": (0.0, 0.05),
+           "half_stress_strain_over_eps_c": (1.5, np.inf), "splitting_over_fc": (0.07, 0.12),
+           "compressive_strength_mpa": eurocode.NORMAL_CONCRETE_RANGES["compressive_strength_mpa"],
+           "secant_modulus_gpa": eurocode.NORMAL_CONCRETE_RANGES["secant_modulus_gpa"]}
+
+
+def curve_measures(series, summary) -> dict:
+    """The §4 measures of one uniaxial run from its series and summary."""
+    strain, stress = series["axial_strain"], series["stress_pa"]
+    peak = int(np.argmax(stress))
+    f_c, eps_c = float(stress[peak]), float(strain[peak])
+    rising = strain[: peak + 1]
+    reference = 1e6 * eurocode.stress_strain_curve(rising, f_c / 1e6)
+    after = np.flatnonzero(stress[peak:] <= 0.5 * f_c)
+    # not reached before the test's end (ε = stop_strain_factor ε_c): the end strain is a lower bound
+    half = float(strain[peak + after[0]]) if after.size else float(strain[-1])
+    e04 = summary["secant_modulus_0.4_pa"]
+    return {"compressive_strength_mpa": f_c / 1e6, "strain_at_peak": eps_c, "secant_modulus_gpa": e04 / 1e9,
+            "poisson_ratio_0.4_fit": summary["poisson_ratio_0.4_fit"],
+            "eurocode_strain_at_peak": float(eurocode.strain_at_peak(f_c / 1e6)),
+            "strain_over_eurocode": eps_c / float(eurocode.strain_at_peak(f_c / 1e6)),
+            "secant_at_peak_over_e04": (f_c / eps_c) / e04,
+            "ascending_rms_over_fc": float(np.sqrt(np.mean((stress[: peak + 1] - reference) ** 2)) / f_c),
+            "half_stress_strain_over_eps_c": half / eps_c, "half_stress_reached": bool(after.size),
+            "end_stress_over_fc": float(stress[-1]) / f_c, "steps": summary["steps"],
+            "run_seconds": summary["run_seconds"], "stop_reason": summary["stop_reason"],
+            "broken_fraction_at_peak": summary["broken_fraction_at_peak"]}
+
+
+def run(parameters, out, packings, brazilian_preset=None):
+    out.mkdir(parents=True, exist_ok=True)
+    packings.mkdir(parents=True, exist_ok=True)
+    name = f"{parameters.shape}_{parameters.diameter_m:g}x{parameters.height_m:g}_seed{parameters.seed}.npz"
+    specimen = build_specimen(parameters, make_packing(parameters, packings / name))
+    summary = run_platen_test(specimen, out / "uniaxial", progress=False, checkpoint_every=None)
+    row = curve_measures(read_series(out / "uniaxial"), summary)
+    if brazilian_preset:
+        disc = preset(brazilian_preset, **{k: v for k, v in parameters.as_dict().items()
+                                           if k not in ("shape", "diameter_m", "height_m")})
+        name = f"{disc.shape}_{disc.diameter_m:g}x{disc.height_m:g}_seed{disc.seed}.npz"
+        disc_specimen = build_specimen(disc, make_packing(disc, packings / name))
+        split = run_brazilian(disc_specimen, out / "brazilian", progress=False, checkpoint_every=None)
+        row["splitting_strength_mpa"] = split["splitting_strength_pa"] / 1e6
+        row["splitting_over_fc"] = split["splitting_strength_pa"] / (1e6 * row["compressive_strength_mpa"])
+    return row
+
+
+def statistics(rows):
+    keys = [k for k, v in rows[0].items() if isinstance(v, (int, float))]
+    return {k: {"mean": float(np.mean([r[k] for r in rows])), "sd": float(np.std([r[k] for r in rows], ddof=1))
+                if len(rows) > 1 else 0.0} for k in keys}
+
+
+def figure(out, path, preset_name, seed):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    for law, style in (("brittle", "-"), ("softening", "-")):
+        folder = out / law / f"seed{seed}" / "uniaxial"
+        if not (folder / "series.csv").exists():
+            continue
+        series = read_series(folder)
+        ax.plot(1e3 * series["axial_strain"], series["stress_pa"] / 1e6, style, label=f"{law} bonds")
+        if law == "softening":
+            f_c = series["stress_pa"].max() / 1e6
+            strain = np.linspace(0.0, 1.6 * eurocode.strain_at_peak(f_c), 200)
+            ax.plot(1e3 * strain, eurocode.stress_strain_curve(strain, f_c), "k--",
+                    label=f"Eurocode 2 at f_cm = {f_c:.1f} MPa")
+    ax.set_xlabel("axial strain ε [‰]")
+    ax.set_ylabel("stress σ [MPa]")
+    ax.set_title(f"{preset_name} cylinder, seed {seed}")
+    ax.legend()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--preset", default="reference")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    parser.add_argument("--laws", nargs="+", default=["softening"], choices=["brittle", "softening"],
+                        help="bond laws to run on the same packings and strengths")
+    parser.add_argument("--brazilian", action="store_true", help="also the splitting test of the disc")
+    parser.add_argument("--out", default="benchmark_softening")
+    parser.add_argument("--packings", default="benchmark_softening/packings", help="folder of cached packings")
+    parser.add_argument("--figure", default=None, help="PNG of brittle, softening and Eurocode curves (first seed)")
+    args = parser.parse_args(argv)
+    overrides = {"time_step_s": "auto"}
+    for item in args.set:
+        key, _, value = item.partition("=")
+        try:
+            overrides[key] = json.loads(value)
+        except json.JSONDecodeError:
+            overrides[key] = value
+    out = Path(args.out)
+    result = {"benchmark": "softening_reference", "preset": args.preset, "seeds": args.seeds,
+              "overrides": overrides, "targets": {k: list(v) for k, v in TARGETS.items()},
+              "machine": {"platform": platform.platform(), "cpus": os.cpu_count()}, "laws": {}}
+    for law in args.laws:
+        rows = []
+        for seed in args.seeds:
+            start = time.perf_counter()
+            parameters = preset(args.preset, seed=seed, **dict(overrides, bond_law=law))
+            row = dict(seed=seed, **run(parameters, out / law / f"seed{seed}", Path(args.packings),
+                                          DISC_OF.get(args.preset) if args.brazilian else None))
+            row["seconds"] = time.perf_counter() - start
+            rows.append(row)
+            print(json.dumps({"law": law, **row}), flush=True)
+        stats = statistics(rows)
+        met = {k: bool(lo <= stats[k]["mean"] <= hi) for k, (lo, hi) in TARGETS.items() if k in stats}
+        result["laws"][law] = {"runs": rows, "statistics": stats, "targets_met": met}
+    if args.figure:
+        figure(out, args.figure, args.preset, args.seeds[0])
+    print(json.dumps(result, indent=1))
+    (out / f"{args.preset}_{'_'.join(args.laws)}.json").write_text(json.dumps(result, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

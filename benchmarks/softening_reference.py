@@ -27,12 +27,17 @@ from pathlib import Path
 import numpy as np
 
 from dynamics import eurocode
-from dynamics.labtests.brazilian import run_brazilian
+from dynamics.labtests.brazilian import run_brazilian, splitting_strength
 from dynamics.labtests.uniaxial import run_platen_test
 from dynamics.output import read_series
 from dynamics.scene import build_specimen, make_packing, preset
 
-DISC_OF = {"reference": "disc", "small": "disc_small"}
+#: the disc of each cylinder preset. The reference cylinder is split on the 50 mm disc: with flat
+#: platens the 100 mm disc's force keeps rising after the split (the halves are crushed under the
+#: platens, 55 kN at 1.3 % travel against ≈ 25 kN at the split), so its maximum is no splitting load
+DISC_OF = {"reference": "disc_small", "small": "disc_small"}
+#: the splitting load is the largest force before the force first falls 10 % below it (the first peak)
+SPLIT_DROP = 0.10
 TARGETS = {"strain_at_peak": (0.0020, 0.0028), "strain_over_eurocode": (0.85, 1.15),
            "secant_at_peak_over_e04": (0.0, 0.75), "ascending_rms_over_fc": (0.0, 0.05),
            "half_stress_strain_over_eps_c": (1.5, np.inf), "splitting_over_fc": (0.07, 0.12),
@@ -63,21 +68,34 @@ def curve_measures(series, summary) -> dict:
             "broken_fraction_at_peak": summary["broken_fraction_at_peak"]}
 
 
-def run(parameters, out, packings, brazilian_preset=None):
+def first_peak_splitting(series, p) -> dict:
+    """f_ct,sp = 2 P/(π D t) at the first peak of the platen force (``SPLIT_DROP``) and at its maximum [MPa]."""
+    force = 0.5 * (series["top_force_n"] + series["bottom_force_n"])
+    running = np.maximum.accumulate(force)
+    drop = np.flatnonzero(force < (1.0 - SPLIT_DROP) * running)
+    first = running[drop[0] if drop.size else -1]
+    return {"splitting_strength_mpa": float(splitting_strength(first, p.diameter_m, p.height_m)) / 1e6,
+            "splitting_strength_at_maximum_mpa": float(splitting_strength(force.max(), p.diameter_m, p.height_m)) / 1e6}
+
+
+def run(parameters, out, packings, brazilian_preset=None, uniaxial=True):
     out.mkdir(parents=True, exist_ok=True)
     packings.mkdir(parents=True, exist_ok=True)
-    name = f"{parameters.shape}_{parameters.diameter_m:g}x{parameters.height_m:g}_seed{parameters.seed}.npz"
-    specimen = build_specimen(parameters, make_packing(parameters, packings / name))
-    summary = run_platen_test(specimen, out / "uniaxial", progress=False, checkpoint_every=None)
-    row = curve_measures(read_series(out / "uniaxial"), summary)
+    row = {}
+    if uniaxial:
+        name = f"{parameters.shape}_{parameters.diameter_m:g}x{parameters.height_m:g}_seed{parameters.seed}.npz"
+        specimen = build_specimen(parameters, make_packing(parameters, packings / name))
+        summary = run_platen_test(specimen, out / "uniaxial", progress=False, checkpoint_every=None)
+        row = curve_measures(read_series(out / "uniaxial"), summary)
     if brazilian_preset:
         disc = preset(brazilian_preset, **{k: v for k, v in parameters.as_dict().items()
                                            if k not in ("shape", "diameter_m", "height_m")})
         name = f"{disc.shape}_{disc.diameter_m:g}x{disc.height_m:g}_seed{disc.seed}.npz"
         disc_specimen = build_specimen(disc, make_packing(disc, packings / name))
-        split = run_brazilian(disc_specimen, out / "brazilian", progress=False, checkpoint_every=None)
-        row["splitting_strength_mpa"] = split["splitting_strength_pa"] / 1e6
-        row["splitting_over_fc"] = split["splitting_strength_pa"] / (1e6 * row["compressive_strength_mpa"])
+        run_brazilian(disc_specimen, out / "brazilian", progress=False, checkpoint_every=None)
+        row.update(first_peak_splitting(read_series(out / "brazilian"), disc))
+        if "compressive_strength_mpa" in row:
+            row["splitting_over_fc"] = row["splitting_strength_mpa"] / row["compressive_strength_mpa"]
     return row
 
 
@@ -87,25 +105,22 @@ def statistics(rows):
                 if len(rows) > 1 else 0.0} for k in keys}
 
 
-def figure(out, path, preset_name, seed):
+def figure(curves, path, title):
+    """Stress–strain curves ``curves`` [(label, run folder)], the Eurocode 2 curve drawn at the f_c′ of
+    the last one, saved as PNG ``path``."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for law, style in (("brittle", "-"), ("softening", "-")):
-        folder = out / law / f"seed{seed}" / "uniaxial"
-        if not (folder / "series.csv").exists():
-            continue
-        series = read_series(folder)
-        ax.plot(1e3 * series["axial_strain"], series["stress_pa"] / 1e6, style, label=f"{law} bonds")
-        if law == "softening":
-            f_c = series["stress_pa"].max() / 1e6
-            strain = np.linspace(0.0, 1.6 * eurocode.strain_at_peak(f_c), 200)
-            ax.plot(1e3 * strain, eurocode.stress_strain_curve(strain, f_c), "k--",
-                    label=f"Eurocode 2 at f_cm = {f_c:.1f} MPa")
+    for label, folder in curves:
+        series = read_series(Path(folder) / "uniaxial")
+        ax.plot(1e3 * series["axial_strain"], series["stress_pa"] / 1e6, label=label)
+    f_c = series["stress_pa"].max() / 1e6
+    strain = np.linspace(0.0, 1.6 * eurocode.strain_at_peak(f_c), 200)
+    ax.plot(1e3 * strain, eurocode.stress_strain_curve(strain, f_c), "k--", label=f"Eurocode 2 at f_cm = {f_c:.1f} MPa")
     ax.set_xlabel("axial strain ε [‰]")
     ax.set_ylabel("stress σ [MPa]")
-    ax.set_title(f"{preset_name} cylinder, seed {seed}")
+    ax.set_title(title)
     ax.legend()
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120, bbox_inches="tight")
@@ -119,6 +134,7 @@ def main(argv=None):
     parser.add_argument("--laws", nargs="+", default=["softening"], choices=["brittle", "softening"],
                         help="bond laws to run on the same packings and strengths")
     parser.add_argument("--brazilian", action="store_true", help="also the splitting test of the disc")
+    parser.add_argument("--brazilian-only", action="store_true", help="the splitting test of the disc only")
     parser.add_argument("--out", default="benchmark_softening")
     parser.add_argument("--packings", default="benchmark_softening/packings", help="folder of cached packings")
     parser.add_argument("--figure", default=None, help="PNG of brittle, softening and Eurocode curves (first seed)")
@@ -140,15 +156,17 @@ def main(argv=None):
             start = time.perf_counter()
             parameters = preset(args.preset, seed=seed, **dict(overrides, bond_law=law))
             row = dict(seed=seed, **run(parameters, out / law / f"seed{seed}", Path(args.packings),
-                                          DISC_OF.get(args.preset) if args.brazilian else None))
+                                          DISC_OF.get(args.preset) if args.brazilian or args.brazilian_only else None,
+                                          uniaxial=not args.brazilian_only))
             row["seconds"] = time.perf_counter() - start
             rows.append(row)
             print(json.dumps({"law": law, **row}), flush=True)
-        stats = statistics(rows)
+        stats = statistics(rows) if len(rows[0]) > 2 else {}
         met = {k: bool(lo <= stats[k]["mean"] <= hi) for k, (lo, hi) in TARGETS.items() if k in stats}
         result["laws"][law] = {"runs": rows, "statistics": stats, "targets_met": met}
-    if args.figure:
-        figure(out, args.figure, args.preset, args.seeds[0])
+    if args.figure and not args.brazilian_only:
+        figure([(f"{law} bonds", out / law / f"seed{args.seeds[0]}") for law in args.laws], args.figure,
+               f"{args.preset} cylinder, seed {args.seeds[0]}")
     print(json.dumps(result, indent=1))
     (out / f"{args.preset}_{'_'.join(args.laws)}.json").write_text(json.dumps(result, indent=1))
     return 0

@@ -321,3 +321,24 @@ def test_uniaxial_command_runs_the_softening_law_and_logs_the_energy_of_each_rem
             assert "dissipated_energy_j" not in rows[0]
     assert summaries["softening"]["inputs"]["bond_law"] == "softening"
     assert summaries["softening"]["strain_at_peak"] > 1.1 * summaries["brittle"]["strain_at_peak"]
+
+
+def test_the_softening_concrete_scene_file_is_the_measured_one():
+    """examples/softening_concrete.toml holds exactly the parameters the committed benchmark measured
+    (benchmarks/results/softening_reference.json) and the row chosen in softening_choice.json."""
+    import json
+    from pathlib import Path
+
+    from dynamics.scene import load_scene_file
+
+    root = Path(__file__).resolve().parents[1]
+    p = load_scene_file(root / "examples" / "softening_concrete.toml")
+    measured = json.loads((root / "benchmarks" / "results" / "softening_reference.json").read_text())
+    for key, value in measured["overrides"].items():
+        assert getattr(p, key) == value, key
+    assert p.bond_law == "softening"
+    chosen = [row for row in json.loads((root / "benchmarks" / "results" / "softening_choice.json").read_text())["rows"]
+              if row["config"] == measured["chosen_config"]][0]
+    assert (p.bond_softening_onset, p.bond_fracture_energy_j_m2, p.bond_youngs_modulus_pa,
+            p.bond_tensile_strength_pa, p.bond_shear_strength_pa) == (
+        chosen["onset"], chosen["G_f"], chosen["E_b"], chosen["S_T"], chosen["S_S"])

@@ -232,7 +232,7 @@ def _type_table(value, n_types, what):
     bad = np.argwhere(~np.isfinite(table))
     if bad.size:
         a, b = (int(i) for i in bad[0])
-        raise ValueError(f"{what} table entry [{a}, {b}] (types {a}–{b}) is {table[a, b]!r}: it must be a finite number")
+        raise ValueError(f"{what} must be finite: table entry [{a}, {b}] (types {a}–{b}) is {table[a, b]!r}")
     if not np.allclose(table, table.T):
         raise ValueError(f"{what} table must be symmetric (type A–B equals B–A)")
     return table

@@ -255,7 +255,7 @@ def test_a_contact_that_gets_bonded_loses_its_tangential_history():
     (dict(restitution=0.0), "restitution"), (dict(restitution=1.5), "restitution"),
     (dict(sliding_friction=-0.1), "sliding_friction"), (dict(rolling_friction=np.nan), "rolling_friction"),
     (dict(restitution=[[0.5, 0.4], [0.3, 0.5]]), "symmetric"),
-    (dict(sliding_friction=[[0.5, np.nan], [np.nan, 0.5]]), r"sliding_friction table entry \[0, 1\].*finite"),
+    (dict(sliding_friction=[[0.5, np.nan], [np.nan, 0.5]]), r"sliding_friction must be finite: table entry \[0, 1\]"),
 ])
 def test_bad_parameters_are_rejected_by_name(bad, message):
     state = pair_state(1e-5)

@@ -262,3 +262,20 @@ def test_law_parameters_accepted_up_to_and_refused_past_each_bound():
     with pytest.raises(ValueError, match="my scene: the onset"):
         check_law_parameters(0.0, 1.0, what="my scene")
     assert 0.0 < REMOVAL_DAMAGE < 1.0
+
+
+def test_the_mode_of_a_removed_bond_breaks_ties_in_the_order_tension_compression_shear():
+    """The softening law names a removal as the brittle law does (``dominant_mode``): the largest
+    ratio, and at an exact tie tension before compression before shear — a tension/shear tie is
+    tension, a compression/shear tie compression; a ratio just larger than the others wins."""
+    from dynamics.bond_law import dominant_mode
+    for ratio in (0.3, 1.0, 2.5):
+        above = np.nextafter(ratio, 9.0)
+        assert dominant_mode(ratio, -1.0, ratio) == 1
+        assert dominant_mode(ratio, ratio, ratio) == 1
+        assert dominant_mode(ratio, ratio, 0.0) == 1
+        assert dominant_mode(-1.0, ratio, ratio) == 2
+        assert dominant_mode(ratio, -1.0, above) == 3
+        assert dominant_mode(ratio, above, ratio) == 2
+        assert dominant_mode(above, ratio, ratio) == 1
+        assert dominant_mode(0.0, -1.0, ratio) == 3

@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from dynamics import eurocode
+from dynamics.cli import set_overrides
 from dynamics.labtests.brazilian import run_brazilian, splitting_strength
 from dynamics.labtests.uniaxial import run_platen_test
 from dynamics.output import read_series
@@ -139,13 +140,7 @@ def main(argv=None):
     parser.add_argument("--packings", default="benchmark_softening/packings", help="folder of cached packings")
     parser.add_argument("--figure", default=None, help="PNG of brittle, softening and Eurocode curves (first seed)")
     args = parser.parse_args(argv)
-    overrides = {"time_step_s": "auto"}
-    for item in args.set:
-        key, _, value = item.partition("=")
-        try:
-            overrides[key] = json.loads(value)
-        except json.JSONDecodeError:
-            overrides[key] = value
+    overrides = {"time_step_s": "auto", **set_overrides(args.set)}
     out = Path(args.out)
     result = {"benchmark": "softening_reference", "preset": args.preset, "seeds": args.seeds,
               "overrides": overrides, "targets": {k: list(v) for k, v in TARGETS.items()},

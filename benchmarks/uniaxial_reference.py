@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from dynamics.bonds import BondForces
+from dynamics.cli import set_overrides
 from dynamics.labtests.uniaxial import run_platen_test
 from dynamics.scene import build_specimen, make_packing, preset
 
@@ -61,13 +62,7 @@ def main(argv=None):
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="scene parameter override, e.g. time_step_s=auto (repeatable)")
     args = parser.parse_args(argv)
-    overrides = {}
-    for item in args.set:
-        key, _, value = item.partition("=")
-        try:
-            overrides[key] = json.loads(value)
-        except json.JSONDecodeError:
-            overrides[key] = value
+    overrides = set_overrides(args.set)
     rows = []
     for seed in args.seeds:
         out = Path(args.out) / f"{args.preset}_seed{seed}"

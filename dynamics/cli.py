@@ -111,14 +111,20 @@ def parameters_from_args(args):
     return scene_from_args(args)[0]
 
 
-def scene_from_args(args):
-    """(SceneParameters, Materials or None) from --preset / --scene / --set / --seed (later ones win)."""
+def set_overrides(items) -> dict:
+    """{key: value} of ``--set KEY=VALUE`` items, values as JSON where they parse (numbers, true) else text."""
     overrides = {}
-    for item in args.set:
+    for item in items:
         if "=" not in item:
             raise ValueError(f"--set {item!r}: expected KEY=VALUE")
         key, value = item.split("=", 1)
         overrides[key.strip()] = _parse_value(value.strip())
+    return overrides
+
+
+def scene_from_args(args):
+    """(SceneParameters, Materials or None) from --preset / --scene / --set / --seed (later ones win)."""
+    overrides = set_overrides(args.set)
     if args.seed is not None:
         overrides["seed"] = args.seed
     if args.scene:

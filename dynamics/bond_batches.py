@@ -60,12 +60,6 @@ def batched_constants(terms, coefficients, law=None):
                                 ).reshape(batches, rows * BOND_BATCH)
 
 
-def unbatched(constants, m):
-    """Inverse of ``batched_constants``: (m, rows) — the terms are columns 0–5."""
-    rows = constants.shape[1] // BOND_BATCH
-    return constants.reshape(-1, rows, BOND_BATCH).transpose(0, 2, 1).reshape(-1, rows)[:m]
-
-
 @njit(cache=True, inline="always")
 def _constant(constants, b, row):
     """Row ``row`` of bond b in the batch layout."""

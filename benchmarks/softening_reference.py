@@ -156,7 +156,7 @@ def main(argv=None):
             row["seconds"] = time.perf_counter() - start
             rows.append(row)
             print(json.dumps({"law": law, **row}), flush=True)
-        stats = statistics(rows) if len(rows[0]) > 2 else {}
+        stats = statistics(rows)
         met = {k: bool(lo <= stats[k]["mean"] <= hi) for k, (lo, hi) in TARGETS.items() if k in stats}
         result["laws"][law] = {"runs": rows, "statistics": stats, "targets_met": met}
     if args.figure and not args.brazilian_only:

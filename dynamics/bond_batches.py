@@ -27,7 +27,7 @@ _SOFTENING = False
 
 #: Bonds per batch of the vectorised kernel: their inputs are copied into a (fields, batch)
 #: work buffer, so that the arithmetic runs over contiguous lanes (SIMD) with no array
-#: aliasing to disprove; 32 keeps the buffer (16 kB) in the L1 cache.
+#: aliasing to disprove; 32 keeps the buffer (49 rows × 32 × 8 B = 12.5 kB) in the L1 cache.
 BOND_BATCH = 32
 
 #: Largest axial spin φ [rad per step] for which the batch kernel's cos/sin series is exact to

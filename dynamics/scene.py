@@ -27,8 +27,8 @@ import numpy as np
 from .bonds import attach_bonds
 from .fabric import bond_statistics, create_bonds
 from .materials import Materials, check_pairs_defined, materials_from_tables
-from .softening import check_law_parameters
 from .packing import PACKING_VERSION, Box, Cylinder, Packing, UniformRadii, pack
+from .softening import check_law_parameters
 from .state import State
 from .strengths import bond_strengths
 
@@ -112,8 +112,8 @@ def check_parameters(p: SceneParameters):
         raise ValueError(f"shape = {p.shape!r} must be one of {SHAPES}")
     if p.bond_law not in BOND_LAWS:
         raise ValueError(f"bond_law = {p.bond_law!r} must be one of {', '.join(BOND_LAWS)}")
-    check_law_parameters(p.bond_softening_onset, p.bond_fracture_energy_j_m2, p.bond_removal_damage,
-                         "bond_softening_onset, bond_fracture_energy_j_m2, bond_removal_damage")
+    check_law_parameters(p.bond_softening_onset, p.bond_fracture_energy_j_m2, p.bond_removal_damage, "scene",
+                         ("bond_softening_onset", "bond_fracture_energy_j_m2", "bond_removal_damage"))
     if p.strength_distribution not in ("resample", "clip"):
         raise ValueError(f"strength_distribution = {p.strength_distribution!r} must be 'resample' or 'clip'")
     positive = ("diameter_m", "height_m", "radius_min_m", "radius_max_m", "density_kg_m3",

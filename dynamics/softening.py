@@ -120,16 +120,19 @@ def law_constants(onset, fracture_energy, radii):
     return np.column_stack([onset, np.asarray(fracture_energy, float) * np.pi * np.asarray(radii, float) ** 2])
 
 
-def check_law_parameters(onset, fracture_energy, removal_damage=REMOVAL_DAMAGE, what="softening law"):
-    """ValueError naming the parameter unless 0 < φ ≤ 1, G_f ≥ 0 finite and 0 < D_max ≤ 1."""
+def check_law_parameters(onset, fracture_energy, removal_damage=REMOVAL_DAMAGE, what="softening law",
+                         names=("the onset fraction", "the fracture energy", "the removal damage D_max")):
+    """ValueError naming the parameter (``names``: how the message calls φ, G_f and D_max) unless
+    0 < φ ≤ 1, G_f ≥ 0 finite and 0 < D_max ≤ 1; φ and G_f may be per bond."""
     onset, fracture_energy = np.asarray(onset, float), np.asarray(fracture_energy, float)
     bad = np.flatnonzero(~((onset > 0) & (onset <= 1)).reshape(-1))
     if bad.size:
-        raise ValueError(f"{what}: the onset fraction must lie in (0, 1]; got {onset.reshape(-1)[bad[0]]!r}"
+        raise ValueError(f"{what}: {names[0]} must lie in (0, 1]; got {float(onset.reshape(-1)[bad[0]])!r}"
                          + (f" for bond {bad[0]}" if onset.ndim else ""))
     bad = np.flatnonzero(~(np.isfinite(fracture_energy) & (fracture_energy >= 0)).reshape(-1))
     if bad.size:
-        raise ValueError(f"{what}: the fracture energy must be a finite value >= 0 in J/m^2; got "
-                         f"{fracture_energy.reshape(-1)[bad[0]]!r}" + (f" for bond {bad[0]}" if fracture_energy.ndim else ""))
+        raise ValueError(f"{what}: {names[1]} must be a finite value >= 0 in J/m^2; got "
+                         f"{float(fracture_energy.reshape(-1)[bad[0]])!r}"
+                         + (f" for bond {bad[0]}" if fracture_energy.ndim else ""))
     if not 0.0 < float(removal_damage) <= 1.0:
-        raise ValueError(f"{what}: the removal damage D_max must lie in (0, 1]; got {removal_damage!r}")
+        raise ValueError(f"{what}: {names[2]} must lie in (0, 1]; got {removal_damage!r}")

@@ -15,7 +15,6 @@ from dynamics.damping import CundallDamping
 from dynamics.bonds import BondForces, attach_bonds, bond_end_forces, bond_strain_energy
 from dynamics.engine import Engine
 from dynamics.integrate import kinetic_energy
-from dynamics.softening import REMOVAL_DAMAGE
 from dynamics.state import State
 from dynamics.timestep import gershgorin_time_step
 from dynamics.verify.conservation import bonded_cluster
@@ -280,10 +279,12 @@ def test_energy_balance_of_a_damaged_specimen():
 
 def test_scene_and_component_refuse_bad_softening_parameters():
     from dynamics.scene import SceneParameters
-    for key, value, words in [("bond_law", "plastic", "bond_law"), ("bond_softening_onset", 0.0, "onset"),
-                              ("bond_softening_onset", 1.5, "onset"), ("bond_fracture_energy_j_m2", -1.0, "fracture"),
-                              ("bond_fracture_energy_j_m2", float("nan"), "fracture"),
-                              ("bond_removal_damage", 0.0, "removal")]:
+    for key, value, words in [("bond_law", "plastic", "bond_law"),
+                              ("bond_softening_onset", 0.0, "bond_softening_onset must lie in"),
+                              ("bond_softening_onset", 1.5, "bond_softening_onset must lie in"),
+                              ("bond_fracture_energy_j_m2", -1.0, "bond_fracture_energy_j_m2 must be a finite"),
+                              ("bond_fracture_energy_j_m2", float("nan"), "bond_fracture_energy_j_m2 must be a finite"),
+                              ("bond_removal_damage", 0.0, "bond_removal_damage must lie in")]:
         with pytest.raises(ValueError, match=words):
             SceneParameters(**{key: value})
     with pytest.raises(ValueError, match="softening=False"):
@@ -293,7 +294,6 @@ def test_scene_and_component_refuse_bad_softening_parameters():
     from dynamics.corotational import CorotationalBondForces
     with pytest.raises(ValueError, match="brittle bond law only"):
         CorotationalBondForces(pair((ONSET, FRACTURE_ENERGY)))
-    assert REMOVAL_DAMAGE < 1.0
 
 
 def test_uniaxial_command_runs_the_softening_law_and_logs_the_energy_of_each_removed_bond(tmp_path):

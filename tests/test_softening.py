@@ -342,3 +342,28 @@ def test_the_softening_concrete_scene_file_is_the_measured_one():
     assert (p.bond_softening_onset, p.bond_fracture_energy_j_m2, p.bond_youngs_modulus_pa,
             p.bond_tensile_strength_pa, p.bond_shear_strength_pa) == (
         chosen["onset"], chosen["G_f"], chosen["E_b"], chosen["S_T"], chosen["S_S"])
+
+
+def test_each_bond_pair_takes_its_own_softening_parameters_or_the_scenes():
+    """A two-material scene with bond_law = softening: the FRP–FRP pair's own onset and G_f reach its
+    bonds, the interface pair (which gives none) takes the scene's, and the brittle law ignores both."""
+    from dynamics.materials import materials_from_tables
+    from dynamics.packing import Box, Packing
+    from dynamics.scene import build_specimen, preset
+
+    r, n = 1e-3, 6
+    packing = Packing(np.column_stack([2 * r * np.arange(n), np.zeros(n), np.zeros(n)]), np.full(n, r),
+                      Box((0.02, 0.004, 0.004)))
+    frp = {"like": "concrete", "youngs_modulus_pa": 150e9}
+    frp_bonds = {"like": "concrete-concrete", "youngs_modulus_pa": 200e9, "softening_onset": 0.9,
+                 "fracture_energy_j_m2": 10.0}
+    interface = {"like": "concrete-concrete", "tensile_strength_pa": 3e6}
+    regions = [{"material": "frp", "lower_m": [5 * r, -1, -1], "upper_m": [1, 1, 1]}]
+    for law in ("softening", "brittle"):
+        p = preset("tiny", bond_law=law, bond_softening_onset=0.3, bond_fracture_energy_j_m2=700.0)
+        materials = materials_from_tables(p, {"frp": frp}, {"frp-frp": frp_bonds, "concrete-frp": interface}, regions)
+        state = build_specimen(p, packing, materials=materials).state
+        assert state.bonds.tolist() == [[0, 1], [1, 2], [2, 3], [3, 4], [4, 5]]
+        expected = [[0.3, 700.0]] * 3 + [[0.9, 10.0]] * 2 if law == "softening" else [[1.0, 0.0]] * 5
+        np.testing.assert_array_equal(state.bond_softening, expected)
+        assert BondForces(state).softening == (law == "softening")

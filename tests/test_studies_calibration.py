@@ -138,3 +138,39 @@ def test_calibrate_command_refuses_bad_options_before_running(tmp_path, capsys, 
     err = capsys.readouterr().err
     assert code == 2 and message in err and "Traceback" not in err
     assert not (tmp_path / "c" / "runs").exists()
+
+
+def test_interrupted_calibration_lists_its_finished_runs(tmp_path, capsys):
+    """Ctrl-C during the fit runs: exit 130, and OUT/runs.csv lists every run asked for, the
+    finished ones with the results their folders hold (read from disk, so a run that ends while
+    the executor shuts down is listed too)."""
+    import threading
+
+    from bondframe import cli
+    from dynamics.studies.sweep import read_results
+    from test_studies_sweep import SETS, _interrupt_when_second_run_is_under_way
+
+    out = tmp_path / "calibration"
+    argv = ["calibrate", "--preset", "tiny", *SETS, "--target-strength", "30e6", "--eurocode",
+            "--moduli", "20e9,40e9", "--strengths", "40e6,60e6,80e6", "--out", str(out), "--serial", "--no-progress"]
+    stop = threading.Event()
+    watcher = threading.Thread(target=_interrupt_when_second_run_is_under_way, args=(out / "runs", stop), daemon=True)
+    watcher.start()
+    try:
+        code = cli.main(argv)
+    finally:
+        stop.set()
+        watcher.join(5)
+    assert code == 130
+    rows = read_results(out / "runs.csv")
+    assert len(rows) == 6                                      # 2 E_b × 3 S_T (the E_b runs at the base 60 MPa among them)
+    finished = [row for row in rows if row["status"] == "finished"]
+    on_disk = sorted(p.name for p in (out / "runs").glob("uniaxial-*") if not p.name.endswith(".partial"))
+    assert len(finished) >= 1 and sorted(row["run"] for row in finished) == on_disk
+    for row in finished:
+        summary = json.loads((out / "runs" / row["run"] / "summary.json").read_text())
+        assert row["compressive_strength_pa"] == summary["compressive_strength_pa"]
+        assert row["secant_modulus_0.4_pa"] == summary["secant_modulus_0.4_pa"]
+    assert all(np.isnan(row["compressive_strength_pa"]) for row in rows if row["status"] != "finished")
+    err = capsys.readouterr().err
+    assert f"interrupted: {len(finished)} of the 6 runs asked for are finished" in err and "Traceback" not in err

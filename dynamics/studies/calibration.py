@@ -283,8 +283,8 @@ def add_calibrate_command(subparsers, scene_options, executor_options):
         "calibrate", help="bond E_b and S_T for a target f_c′ and E_c(0.4) (SPEC 5)",
         description="Fit E_b ≈ c₁ E_c(0.4) and f_c′(S_T) at two E_b from runs, invert for the target, verify by a "
                     "run and correct by secant steps until f_c′ and E_c(0.4) are within --tolerance. Writes "
-                    "calibration.json, calibration.md, calibrated_scene.json (for bondframe uniaxial --scene) and "
-                    "calibration_fits.png.",
+                    "calibration.json, calibration.md, calibrated_scene.json (for bondframe uniaxial --scene), "
+                    "calibration_fits.png and runs.csv (every run made, rewritten as each finishes).",
         epilog="example: bondframe calibrate --target-strength 40e6 --eurocode --preset small --out calib")
     scene_options(parser, "reference")
     parser.add_argument("--target-strength", type=_number(float, 0.0), required=True, help="target f_c′ [Pa]")
@@ -320,7 +320,8 @@ def calibrate_command(args):
     from ..cli import check_output_folder
     from .cli import INTERRUPTED, _fail, executor_from_args, study_parameters
     from .executors import run_study
-    from .runs import RunSpec
+    from .runs import RunSpec, finished_summary
+    from .sweep import OUTPUTS, write_results
 
     try:
         base = study_parameters(args)
@@ -343,10 +344,26 @@ def calibrate_command(args):
     except (ValueError, FileNotFoundError) as error:
         return _fail(error)
 
+    asked = {}                      # folder name → RunSpec, every run the calibration has asked for
+
+    def list_runs(*_):
+        """OUT/runs.csv: the runs asked for so far, in order; finished ones (on disk) with their results."""
+        rows = []
+        for spec in asked.values():
+            summary = finished_summary(spec, cache)
+            rows.append({"run": spec.folder_name, "status": "finished" if summary is not None else "not finished",
+                         "bond_youngs_modulus_pa": spec.parameters.bond_youngs_modulus_pa,
+                         "bond_tensile_strength_pa": spec.parameters.bond_tensile_strength_pa,
+                         **{q: float((summary or {}).get(q, math.nan)) for q in OUTPUTS}})
+        write_results(out / "runs.csv", rows)
+        return rows
+
     def evaluate(parameter_sets):
         specs = [RunSpec("uniaxial", p, args.strain_per_sample) for p in parameter_sets]
+        asked.update((spec.folder_name, spec) for spec in specs)
+        list_runs()
         records = run_study(specs, cache, executor, progress=not args.no_progress, keep_files=args.keep_files,
-                            description=f"{len(specs)} run(s)")
+                            description=f"{len(specs)} run(s)", on_result=list_runs)
         for record in records:
             if record["status"] != "finished":
                 print(f"  run {record['key']} failed: {record['error']}", file=sys.stderr)
@@ -361,7 +378,9 @@ def calibrate_command(args):
     except ValueError as error:
         return _fail(error)
     except KeyboardInterrupt:
-        print(f"\ninterrupted: finished runs are in {cache}; the same command continues", file=sys.stderr)
+        finished = sum(row["status"] == "finished" for row in list_runs())   # runs that ended during shutdown too
+        print(f"\ninterrupted: {finished} of the {len(asked)} runs asked for are finished in {cache} "
+              f"(listed in {out / 'runs.csv'}); the same command continues", file=sys.stderr)
         return INTERRUPTED
     result["eurocode_exponent"] = exponent if args.eurocode else None
     write_json_atomic(out / "calibration.json", result)
@@ -372,7 +391,7 @@ def calibrate_command(args):
         from .plots import calibration_figure
         calibration_figure(result, out / "calibration_fits.png")
     print(calibration_markdown(result, exponent))
-    print(f"results in {out}/ (calibration.json, calibration.md, calibrated_scene.json"
+    print(f"results in {out}/ (calibration.json, calibration.md, calibrated_scene.json, runs.csv"
           f"{', calibration_fits.png' if not args.no_plots else ''}); "
           f"check with: bondframe uniaxial --scene {out}/calibrated_scene.json --out {out}/check")
     return 0 if result["converged"] else 1

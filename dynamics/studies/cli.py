@@ -113,8 +113,8 @@ def list_finished_runs(plan, out):
     closes: such runs are on disk, not in the table. Rows already listed are kept as they are.
     """
     import csv
-    import json
 
+    from .runs import finished_summary
     from .sweep import result_row, write_results
 
     path = out / "results.csv"
@@ -124,15 +124,8 @@ def list_finished_runs(plan, out):
             listed = {row["run"]: row for row in csv.DictReader(handle)}
     rows = []
     for index, spec in enumerate(plan.specs):
-        folder = out / "runs" / spec.folder_name
-        if spec.folder_name not in listed and (folder / "summary.json").is_file():
-            try:
-                if json.loads((folder / "params.json").read_text()).get("identity") == spec.identity():
-                    summary = json.loads((folder / "summary.json").read_text())
-                    listed[spec.folder_name] = result_row(plan, index, {"status": "finished", "how": "new",
-                                                                        "summary": summary})
-            except (OSError, ValueError):
-                pass
+        if spec.folder_name not in listed and (summary := finished_summary(spec, out / "runs")) is not None:
+            listed[spec.folder_name] = result_row(plan, index, {"status": "finished", "how": "new", "summary": summary})
         if spec.folder_name in listed:
             rows.append(listed[spec.folder_name])
     if rows:

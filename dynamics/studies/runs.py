@@ -107,6 +107,19 @@ def _read_params(folder: Path):
         return None
 
 
+def finished_summary(spec: RunSpec, runs_dir):
+    """The summary of ``spec``'s finished run under ``runs_dir``, or None when its folder is
+    absent, unfinished or holds a run of other inputs."""
+    folder = Path(runs_dir) / spec.folder_name
+    saved = _read_params(folder)
+    if saved is None or saved.get("identity") != spec.identity():
+        return None
+    try:
+        return json.loads((folder / "summary.json").read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+
+
 def _set_aside(folder: Path) -> Path:
     """Rename a folder that must not be reused to ``<name>.stale-N`` (kept for inspection)."""
     n = 1
@@ -173,9 +186,9 @@ def execute_run(spec: RunSpec, runs_dir, *, threads: int = 1, keep_files: bool =
     record = {"key": key, "folder": str(final), "status": "finished", "summary": None, "error": None}
     start = clock.perf_counter()
     if final.exists():
-        saved = _read_params(final)
-        if saved is not None and saved.get("identity") == identity and (final / "summary.json").is_file():
-            record.update(how="reused", summary=json.loads((final / "summary.json").read_text()), seconds=0.0)
+        summary = finished_summary(spec, runs_dir)
+        if summary is not None:
+            record.update(how="reused", summary=summary, seconds=0.0)
             return record
         _set_aside(final)
     how = "new"
@@ -232,4 +245,4 @@ def spec_from_params(folder) -> RunSpec:
 
 
 __all__ = ["RunSpec", "execute_run", "study_seeds", "run_identity", "identity_hash", "comparable",
-           "cached_packing", "configure_threads", "spec_from_params", "STUDY_TESTS", "TIMING_KEYS"]
+           "cached_packing", "configure_threads", "finished_summary", "spec_from_params", "STUDY_TESTS", "TIMING_KEYS"]

@@ -38,6 +38,19 @@ def test_identity_is_exactly_the_inputs():
     assert spec.folder_name == f"uniaxial-{spec.key}"
 
 
+def test_the_automatic_time_step_rule_is_part_of_an_auto_runs_identity(monkeypatch):
+    from dynamics import timestep
+
+    auto, fixed = RunSpec("uniaxial", tiny(time_step_s="auto")), RunSpec("uniaxial", tiny())
+    keys = auto.key, fixed.key
+    monkeypatch.setattr(timestep, "AUTOMATIC_FRACTION", timestep.AUTOMATIC_FRACTION * 0.9)
+    assert RunSpec("uniaxial", tiny(time_step_s="auto")).key != keys[0]     # another Δt: another run
+    assert RunSpec("uniaxial", tiny()).key == keys[1]                      # an explicit Δt does not use the rule
+    monkeypatch.undo()
+    monkeypatch.setattr(timestep, "AUTOMATIC_CONTACT_OVERLAP", 0.1)
+    assert RunSpec("uniaxial", tiny(time_step_s="auto")).key != keys[0]
+
+
 def test_seeds_come_from_one_seed_sequence():
     seeds = study_seeds(7, 4)
     assert [s["spawn_index"] for s in seeds] == [0, 1, 2, 3] and all(s["root_seed"] == 7 for s in seeds)

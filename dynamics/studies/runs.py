@@ -31,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import timestep
 from ..output import run_status, write_json_atomic
 from ..packing import PACKING_VERSION
 from ..scene import SceneParameters, check_specimen_for, make_packing, parameters_from_mapping
@@ -89,9 +90,14 @@ class RunSpec:
 
 def run_identity(test: str, parameters: SceneParameters, strain_per_sample: float) -> dict:
     """Exactly the inputs that decide a run's results, as plain JSON values (with the packing
-    algorithm's version: a run on an older packing of the same seed is not the same run)."""
-    return {"format": IDENTITY_FORMAT, "test": test, "parameters": parameters.as_dict(),
-            "options": {"strain_per_sample": float(strain_per_sample)}, "packing_version": PACKING_VERSION}
+    algorithm's version: a run on an older packing of the same seed is not the same run; and with
+    ``time_step_s = "auto"`` the rule that turns it into a number, so a changed rule is a new run)."""
+    identity = {"format": IDENTITY_FORMAT, "test": test, "parameters": parameters.as_dict(),
+                "options": {"strain_per_sample": float(strain_per_sample)}, "packing_version": PACKING_VERSION}
+    if parameters.time_step_s == "auto":
+        identity["time_step_rule"] = {"fraction": timestep.AUTOMATIC_FRACTION,
+                                      "contact_overlap": timestep.AUTOMATIC_CONTACT_OVERLAP}
+    return identity
 
 
 def identity_hash(identity: dict) -> str:

@@ -11,7 +11,7 @@ for all three. With ``--figure PATH`` it draws the errors of every verification 
 
 Usage:
   python benchmarks/calibration_reference.py --out DIR [--preset reference] [--targets 10e6,55e6,100e6]
-      [--moduli 30e9,75e9] [--strengths 10e6,60e6,120e6,180e6,250e6] [--set KEY=VALUE ...]
+      [--moduli E1,E2] [--strengths S1,...] [--set KEY=VALUE ...]
       [--workers N] [--figure PATH] > benchmarks/results/calibration_reference.json
 
 The run folders live in DIR/runs (the shared cache): a second invocation reuses every run and
@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import csv
 import json
 import os
 import platform
@@ -34,7 +35,7 @@ GOAL = 0.03
 def calibrate_target(target, args):
     from bondframe import cli
 
-    out = Path(args.out) / f"target_{target:g}"
+    out = Path(args.out) / f"target_{target / 1e6:g}MPa"
     argv = ["calibrate", "--preset", args.preset, "--target-strength", repr(target), "--eurocode",
             "--moduli", args.moduli, "--strengths", args.strengths, "--cache", str(Path(args.out) / "runs"),
             "--out", str(out), "--no-progress"]
@@ -102,13 +103,14 @@ def figure(rows, path):
 
 def main(argv=None):
     from dynamics.cli import set_overrides
+    from dynamics.studies.calibration import DEFAULT_MODULI, DEFAULT_STRENGTHS
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", required=True, help="folder of the calibrations and their shared runs/")
     parser.add_argument("--preset", default="reference")
     parser.add_argument("--targets", default="10e6,55e6,100e6", help="target f_c′ values [Pa]")
-    parser.add_argument("--moduli", default="30e9,75e9", help="E_b of the fits [Pa] (bondframe calibrate --moduli)")
-    parser.add_argument("--strengths", default="10e6,60e6,120e6,180e6,250e6", help="S_T of the fits [Pa]")
+    parser.add_argument("--moduli", default=DEFAULT_MODULI, help="E_b of the fits [Pa] (bondframe calibrate --moduli)")
+    parser.add_argument("--strengths", default=DEFAULT_STRENGTHS, help="S_T of the fits [Pa] (--strengths)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="scene change (repeatable)")
     parser.add_argument("--exponent-0-3", action="store_true", help="Eurocode's exponent 0.3, not the source's 1/3")
     parser.add_argument("--workers", type=int, help="local cluster workers (default: one per core)")
@@ -116,18 +118,22 @@ def main(argv=None):
     args = parser.parse_args(argv)
     set_overrides(args.set)                       # refuses a bad --set before any run
     targets = [float(t) for t in args.targets.split(",")]
-    rows = [row(*calibrate_target(t, args)) for t in targets]
+    folders = [calibrate_target(t, args) for t in targets]
+    rows = [row(*folder) for folder in folders]
     if args.figure:
         figure(rows, args.figure)
-    runs = Path(args.out) / "runs"
-    made = [run_seconds(p) for p in runs.glob("uniaxial-*") if (p / "summary.json").is_file()]
+    used = set()                                  # the runs the calibrations asked for (their runs.csv)
+    for out, _ in folders:
+        with open(out / "runs.csv", newline="") as handle:
+            used |= {r["run"] for r in csv.DictReader(handle) if r["status"] == "finished"}
+    made = [run_seconds(Path(args.out) / "runs" / name) for name in sorted(used)]
     print(json.dumps({
         "benchmark": "calibration_reference (SPEC 5 verification, issue 11 §4)",
         "machine": {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
                     "cpus": os.cpu_count(), "python": sys.version.split()[0]},
         "preset": args.preset, "moduli": args.moduli, "strengths": args.strengths, "set": args.set,
         "eurocode_exponent": 0.3 if args.exponent_0_3 else 1 / 3, "goal": GOAL,
-        "runs_in_cache": len(made), "run_seconds_total": sum(made),
+        "runs": len(made), "run_seconds_total": sum(made),
         "run_seconds_median": sorted(made)[len(made) // 2] if made else None,
         "all_within_goal": all(r["within_goal"] for r in rows), "targets": rows,
     }, indent=1))

@@ -41,8 +41,10 @@ SPEC5_FIXED = {"contact_radius_multiplier": 1.1, "bond_radius_multiplier": 1.0,
                "bond_compressive_variation": 0.0, "bond_tensile_variation": 0.8, "bond_shear_variation": 0.8}
 #: S_C = 5 S_T, S_S = S_T.
 COMPRESSIVE_TO_TENSILE, SHEAR_TO_TENSILE = 5.0, 1.0
-DEFAULT_MODULI = "15e9:75e9:4"
-DEFAULT_STRENGTHS = "10e6:200e6:6"
+#: Fit ranges of ``bondframe calibrate``: on the reference cylinder with the SPEC 5 fixed values they
+#: span E_c(0.4) ≈ 19–49 GPa and f_c′ ≈ 1–125 MPa (docs/studies/reference_calibration/).
+DEFAULT_MODULI = "30e9,75e9"
+DEFAULT_STRENGTHS = "10e6,60e6,120e6,180e6,250e6"
 
 
 def calibration_parameters(base: SceneParameters, bond_modulus_pa, tensile_strength_pa) -> SceneParameters:

@@ -144,24 +144,13 @@ def test_interrupted_calibration_lists_its_finished_runs(tmp_path, capsys):
     """Ctrl-C during the fit runs: exit 130, and OUT/runs.csv lists every run asked for, the
     finished ones with the results their folders hold (read from disk, so a run that ends while
     the executor shuts down is listed too)."""
-    import threading
-
-    from bondframe import cli
     from dynamics.studies.sweep import read_results
-    from test_studies_sweep import SETS, _interrupt_when_second_run_is_under_way
+    from test_studies_sweep import SETS, main_interrupted_in_second_run
 
     out = tmp_path / "calibration"
     argv = ["calibrate", "--preset", "tiny", *SETS, "--target-strength", "30e6", "--eurocode",
             "--moduli", "20e9,40e9", "--strengths", "40e6,60e6,80e6", "--out", str(out), "--serial", "--no-progress"]
-    stop = threading.Event()
-    watcher = threading.Thread(target=_interrupt_when_second_run_is_under_way, args=(out / "runs", stop), daemon=True)
-    watcher.start()
-    try:
-        code = cli.main(argv)
-    finally:
-        stop.set()
-        watcher.join(5)
-    assert code == 130
+    assert main_interrupted_in_second_run(argv, out / "runs") == 130
     rows = read_results(out / "runs.csv")
     assert len(rows) == 6                                      # 2 E_b × 3 S_T (the E_b runs at the base 60 MPa among them)
     finished = [row for row in rows if row["status"] == "finished"]

@@ -92,19 +92,23 @@ def _interrupt_when_second_run_is_under_way(runs_dir, stop):
         time.sleep(0.05)
 
 
+def main_interrupted_in_second_run(argv, runs_dir):
+    """``bondframe`` ``argv`` in this process, sent SIGINT once its second run is under way; the exit code."""
+    stop = threading.Event()
+    watcher = threading.Thread(target=_interrupt_when_second_run_is_under_way, args=(runs_dir, stop), daemon=True)
+    watcher.start()
+    try:
+        return cli.main(argv)
+    finally:
+        stop.set()
+        watcher.join(5)
+
+
 def test_interrupted_study_restarts_with_only_the_missing_runs(tmp_path, capsys):
     out = tmp_path / "study"
     argv = ["sweep", "--preset", "tiny", *SETS, "--vary", "bond_tensile_strength_pa=40e6,80e6", "--seeds", "1",
             "--out", str(out), "--serial", "--no-progress", "--no-plots"]
-    stop = threading.Event()
-    watcher = threading.Thread(target=_interrupt_when_second_run_is_under_way, args=(out / "runs", stop), daemon=True)
-    watcher.start()
-    try:
-        code = cli.main(argv)
-    finally:
-        stop.set()
-        watcher.join(5)
-    assert code == 130
+    assert main_interrupted_in_second_run(argv, out / "runs") == 130
     err = capsys.readouterr().err
     assert "interrupted: finished runs are in" in err
     rows = read_results(out / "results.csv")

@@ -30,11 +30,20 @@ def sweep_command(out):
             "--out", str(out), "--no-plots", "--no-progress"]
 
 
+def _default_sigint():
+    """In the child before exec: SIGINT back to its default. A test run started in the background
+    of a non-interactive shell (``nohup … &``) inherits SIGINT ignored, and a command that starts
+    with SIGINT ignored keeps ignoring it (as it should): the Ctrl-C under test would never arrive."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def start(out, stdout=subprocess.PIPE, stderr=subprocess.PIPE):
     """The sweep as the leader of a process group of its own (its pgid is its pid), so that the
-    test can signal the group, and kill all of it if it hangs, without reaching pytest."""
+    test can signal the group, and kill all of it if it hangs, without reaching pytest; with
+    SIGINT at its default, as in a terminal's foreground job."""
     return subprocess.Popen(sweep_command(out), stdout=stdout, stderr=stderr, text=True, cwd=out.parent,
-                            start_new_session=True, env={**os.environ, "PYTHONFAULTHANDLER": "1"})
+                            start_new_session=True, preexec_fn=_default_sigint,
+                            env={**os.environ, "PYTHONFAULTHANDLER": "1"})
 
 
 def stop_group(process):

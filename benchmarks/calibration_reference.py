@@ -25,6 +25,7 @@ import csv
 import json
 import os
 import platform
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -116,7 +117,7 @@ def main(argv=None):
     parser.add_argument("--workers", type=int, help="local cluster workers (default: one per core)")
     parser.add_argument("--figure", help="PNG of the errors of every verification run")
     args = parser.parse_args(argv)
-    set_overrides(args.set)                       # refuses a bad --set before any run
+    set_overrides(args.set)                       # a malformed --set fails here, an unknown key in calibrate
     targets = [float(t) for t in args.targets.split(",")]
     folders = [calibrate_target(t, args) for t in targets]
     rows = [row(*folder) for folder in folders]
@@ -134,7 +135,7 @@ def main(argv=None):
         "preset": args.preset, "moduli": args.moduli, "strengths": args.strengths, "set": args.set,
         "eurocode_exponent": 0.3 if args.exponent_0_3 else 1 / 3, "goal": GOAL,
         "runs": len(made), "run_seconds_total": sum(made),
-        "run_seconds_median": sorted(made)[len(made) // 2] if made else None,
+        "run_seconds_median": statistics.median(made) if made else None,
         "all_within_goal": all(r["within_goal"] for r in rows), "targets": rows,
     }, indent=1))
     return 0

@@ -280,7 +280,14 @@ def store_bond_batch(first, count, positions, velocities, angular_velocities, dt
     return breaks
 
 
-@njit(cache=True, error_model="numpy", inline="always", fastmath={"contract", "arcp"})
+@njit(cache=True)
+def redo_update(b, positions, velocities, angular_velocities, dt, bonds, axes, forces, terms, midpoint):
+    """``update_bond`` as the libm redo runs it (numba's default flags, no fastmath): a function
+    of its own, so that it is compiled once for every law's chain rather than inlined into each."""
+    return update_bond(b, positions, velocities, angular_velocities, dt, bonds, axes, forces, terms, midpoint)
+
+
+@njit(cache=True)
 def redo_bond(b, positions, velocities, angular_velocities, dt, bonds, intact, axes, forces, midpoint, breakable,
               removal_damage, constants, time, break_time, break_mode, damage, dissipated, accumulator):
     """Bond b by libm cos/sin with its constants from the batch layout; returns 1 if it broke."""
@@ -290,7 +297,7 @@ def redo_bond(b, positions, velocities, angular_velocities, dt, bonds, intact, a
     coefficients = (_constant(c, b, 6), _constant(c, b, 7), _constant(c, b, 8), _constant(c, b, 9))
     law = (_constant(c, b, 10), _constant(c, b, 11)) if _LAW_ROWS else (1.0, 0.0)
     old = (forces[b, 0], forces[b, 1], forces[b, 2], forces[b, 3], forces[b, 4], forces[b, 5])
-    update = update_bond(b, positions, velocities, angular_velocities, dt, bonds, axes, forces, terms, midpoint)
+    update = redo_update(b, positions, velocities, angular_velocities, dt, bonds, axes, forces, terms, midpoint)
     outcome = bond_outcome(update, old, terms, coefficients, law, damage[b] if _LAW_STATE else 0.0, breakable,
                            removal_damage)
     store_bond(b, update, axes, forces)

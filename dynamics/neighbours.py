@@ -93,7 +93,8 @@ def _pair_keys_from_cells(positions, radii, skin, shape, start, members, half_sh
                             if d2 < reach * reach:
                                 if count == keys.shape[0]:
                                     grown = np.empty(2 * count, np.int64)
-                                    grown[:count] = keys
+                                    for i in range(count):   # (a slice copy compiles seconds of error handling)
+                                        grown[i] = keys[i]
                                     keys = grown
                                 keys[count] = min(a, b) * n + max(a, b)
                                 count += 1

@@ -206,16 +206,28 @@ def _pair_forces(pairs, candidates, positions, velocities, angular_velocities, r
     return coincident, touching, pressed
 
 
+@numba.njit(cache=True)
+def _first_type_outside(type_id, n_types):
+    """Index of the first particle whose type_id lies outside 0 … n_types − 1, or −1 (one pass)."""
+    for p in range(type_id.shape[0]):
+        if type_id[p] < 0 or type_id[p] >= n_types:
+            return p
+    return -1
+
+
 def check_particles_unchanged(state, n_particles, n_types, owner):
-    """Raise if the particle count changed or a type_id lies outside the parameter tables of ``owner``."""
+    """Raise if the particle count changed or a type_id lies outside the parameter tables of ``owner``.
+    (Called by each component at every step: one compiled pass, no NumPy reductions.)"""
     if len(state.radii) != n_particles:
         raise ValueError(f"{owner}: the state has {len(state.radii)} particles, the component was set up "
                          f"for {n_particles}; create a new component")
-    if n_particles and int(np.max(state.type_id)) >= n_types:
+    if not n_particles or _first_type_outside(state.type_id, n_types) < 0:
+        return
+    if int(np.max(state.type_id)) >= n_types:
         bad = int(np.flatnonzero(np.asarray(state.type_id) >= n_types)[0])
         raise ValueError(f"{owner}: particle {bad} has type_id {int(state.type_id[bad])} but the parameters "
                          f"cover types 0..{n_types - 1}")
-    if n_particles and int(np.min(state.type_id)) < 0:
+    if int(np.min(state.type_id)) < 0:
         bad = int(np.flatnonzero(np.asarray(state.type_id) < 0)[0])
         raise ValueError(f"{owner}: particle {bad} has a negative type_id {int(state.type_id[bad])}")
 

@@ -252,7 +252,7 @@ class _Wall:
                              state.poisson_ratio, np.asarray(state.type_id, np.int64), self.youngs_modulus,
                              self.poisson_ratio, damping, friction, rolling, history, float(dt), forces, moments)
         self.force = force
-        self.max_overlap = float(np.max(overlaps, initial=0.0))
+        self.max_overlap = float(overlaps.max()) if len(overlaps) else 0.0
         self.contacts = len(touching)
         self._touching = (touching, overlaps)
         if dt > 0:          # the engine's initial evaluation (Δt = 0) is not a step

@@ -24,10 +24,12 @@ RUNS = 8
 BONDFRAME = Path(sys.executable).parent / "bondframe"
 
 
-def sweep_command(out):
+def sweep_command(out, serial=False):
+    """The study on a local cluster of two workers, or (``serial``) one run after another in the command's
+    process (the cluster's results equal those: test_studies_executors)."""
     return [str(BONDFRAME), "sweep", "--preset", "tiny", *sum((["--set", f"{k}={v}"] for k, v in FAST.items()), []),
-            "--vary", "bond_tensile_strength_pa=40e6,80e6,100e6", "--seeds", "2", "--workers", "2",
-            "--out", str(out), "--no-plots", "--no-progress"]
+            "--vary", "bond_tensile_strength_pa=40e6,80e6,100e6", "--seeds", "2",
+            *(["--serial"] if serial else ["--workers", "2"]), "--out", str(out), "--no-plots", "--no-progress"]
 
 
 def _default_sigint():
@@ -37,11 +39,11 @@ def _default_sigint():
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
-def start(out, stdout=subprocess.PIPE, stderr=subprocess.PIPE):
+def start(out, stdout=subprocess.PIPE, stderr=subprocess.PIPE, serial=False):
     """The sweep as the leader of a process group of its own (its pgid is its pid), so that the
     test can signal the group, and kill all of it if it hangs, without reaching pytest; with
     SIGINT at its default, as in a terminal's foreground job."""
-    return subprocess.Popen(sweep_command(out), stdout=stdout, stderr=stderr, text=True, cwd=out.parent,
+    return subprocess.Popen(sweep_command(out, serial), stdout=stdout, stderr=stderr, text=True, cwd=out.parent,
                             start_new_session=True, preexec_fn=_default_sigint,
                             env={**os.environ, "PYTHONFAULTHANDLER": "1"})
 
@@ -58,8 +60,8 @@ def stop_group(process):
         process.wait(10)
 
 
-def run_to_the_end(out, timeout=90):
-    process = start(out)
+def run_to_the_end(out, timeout=90, serial=False):
+    process = start(out, serial=serial)
     try:
         stdout, stderr = process.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
@@ -104,8 +106,9 @@ def group_members(pgid):
 
 def test_ctrl_c_of_a_cluster_study_keeps_finished_runs_and_restarts_with_the_missing_ones(tmp_path):
     started = time.perf_counter()
-    # -- the uninterrupted study: the results.csv to reach after the interruption
-    assert run_counts(run_to_the_end(tmp_path / "reference")) == (RUNS, 0, 0)
+    # -- the uninterrupted study: the results.csv to reach after the interruption (serial: no cluster
+    # to start, one core left to the rest of the test run)
+    assert run_counts(run_to_the_end(tmp_path / "reference", serial=True)) == (RUNS, 0, 0)
     reference_seconds = time.perf_counter() - started
 
     # -- the same study, interrupted

@@ -4,8 +4,10 @@ One home for what a specimen is (SPEC 4.2, 4.5). ``SceneParameters`` holds every
 of SPEC 4.2 with the reference values as defaults (SI units in the names); presets change a
 few of them (``PRESETS``, the only preset table); a scene file (JSON or TOML, flat
 ``key = value``, optional ``preset``) changes any of them and unknown keys are rejected by
-name. ``mould`` is the specimen's geometry (the packing container); the shape each laboratory
-test needs is the test's own (``dynamics.labtests.registry.check_specimen_for``). ``build_specimen`` turns a packing into a ``State``:
+name. A preset or scene file that chooses a bond law takes the law's ``bond_defaults`` for the
+keys none of its layers sets (``with_law_defaults``: ``bond_law = "softening"`` brings the
+softening concrete's bonds, ``dynamics.laws.softening.CONCRETE``). ``mould`` is the specimen's
+geometry (the packing container); the shape each laboratory test needs is the test's own (``dynamics.labtests.registry.check_specimen_for``). ``build_specimen`` turns a packing into a ``State``:
 
 - particles: m = ρ 4/3 π r³ (times ``mass_scaling``), I_p = 2/5 m r² (SPEC 2);
 - bonds: every pair with |P_B − P_A| ≤ η (r_A + r_B), r_b = λ min(r_A, r_B) (SPEC 3.6);
@@ -259,11 +261,26 @@ def describe_specimen(p: SceneParameters) -> str:
     return f"a {p.shape} {d:g} × {h:g} mm"
 
 
-def preset(name: str, **overrides) -> SceneParameters:
-    """The parameters of a named preset, with ``overrides`` (unknown names rejected)."""
+def preset_values(name: str) -> dict:
+    """The overrides of preset ``name`` (``PRESETS``); ValueError naming the known ones."""
     if name not in PRESETS:
         raise ValueError(f"unknown preset {name!r}; available: {', '.join(PRESETS)}")
-    return parameters_from_mapping({**PRESETS[name], **overrides}, source=f"preset {name!r}")
+    return PRESETS[name]
+
+
+def with_law_defaults(values: dict) -> dict:
+    """``values`` (a scene's layers merged: preset, scene file, overrides) over the ``bond_defaults`` of
+    the bond law they choose (``BondLaw.bond_defaults``, e.g. the softening law's concrete): a key no
+    layer sets takes the law's value; the brittle law has none, so its scenes are unchanged."""
+    name = values.get("bond_law", scene_default("bond_law"))
+    law = LAWS.get(name) if isinstance(name, str) else None   # a bad name is refused by parameters_from_mapping
+    return {**law.bond_defaults, **values} if law is not None else dict(values)
+
+
+def preset(name: str, **overrides) -> SceneParameters:
+    """The parameters of a named preset, with ``overrides`` (unknown names rejected), over the
+    defaults of the bond law they choose (``with_law_defaults``)."""
+    return parameters_from_mapping(with_law_defaults({**preset_values(name), **overrides}), source=f"preset {name!r}")
 
 
 def parameters_from_mapping(values: dict, base: SceneParameters | None = None, source="scene") -> SceneParameters:
@@ -322,9 +339,10 @@ def load_scene(path, base_preset=None, **overrides):
         raise ValueError(f"scene file {path} names preset {values['preset']!r} and preset {base_preset!r} was "
                          "given too; name the preset in one place")
     name = values.pop("preset", base_preset)
-    base = preset(name) if name is not None else SceneParameters()
+    layers = dict(preset_values(name)) if name is not None else {}
     tables = {key: values.pop(key) for key in MATERIAL_TABLES if key in values}
-    parameters = parameters_from_mapping({**values, **overrides}, base, source=f"scene file {path}")
+    parameters = parameters_from_mapping(with_law_defaults({**layers, **values, **overrides}),
+                                         source=f"scene file {path}")
     return parameters, materials_from_tables(parameters, source=f"scene file {path}", **tables)
 
 

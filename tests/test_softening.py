@@ -305,8 +305,9 @@ def test_scene_and_component_refuse_bad_softening_parameters():
 
 def test_uniaxial_command_runs_the_softening_law_and_logs_the_energy_of_each_removed_bond(tmp_path):
     """``bondframe uniaxial --set bond_law=softening`` on the tiny cylinder: the run finishes, every
-    logged removal carries a positive dissipated energy, the summary records the law, and the bonds
-    lose stiffness before the peak: ε_c exceeds the brittle law's on the same packing and strengths."""
+    logged removal carries a positive dissipated energy, the summary records the law and the bonds of
+    its concrete (``softening.CONCRETE``, which the preset takes with the law), and the bonds lose
+    stiffness before the peak: ε_c exceeds the brittle reference's on the same packing."""
     import csv
     import json
 
@@ -328,6 +329,9 @@ def test_uniaxial_command_runs_the_softening_law_and_logs_the_energy_of_each_rem
         else:
             assert "dissipated_energy_j" not in rows[0]
     assert summaries["softening"]["inputs"]["bond_law"] == "softening"
+    from dynamics.laws.softening import CONCRETE                  # the law's concrete, as the preset took it
+    assert {key: summaries["softening"]["inputs"][key] for key in CONCRETE} == CONCRETE
+    assert {key: summaries["brittle"]["inputs"][key] for key in CONCRETE} != CONCRETE
     assert summaries["softening"]["strain_at_peak"] > 1.1 * summaries["brittle"]["strain_at_peak"]
 
 

@@ -34,7 +34,11 @@ class BondLaw:
     (checkpointed with the state, written to VTU); ``breakage_columns``: {breakage.csv column:
     State array} logged when a bond is removed; ``vtu_fields``: {VTU cell field: State array} of
     the snapshots; ``bond_parameters(p)``: what ``attach_bonds`` takes as ``softening`` from the
-    scene (or from the bond columns of a multi-material scene, ``columns``).
+    scene (or from the bond columns of a multi-material scene, ``columns``); ``bond_defaults``:
+    {scene key: value} of scene keys that are not the law's own (the bonds' stiffness and
+    strengths) which a preset or scene file choosing this law takes unless one of its layers (the
+    preset, the scene file, the overrides) sets them (``dynamics.scene.with_law_defaults``): the
+    law's documented concrete.
     """
 
     name: str
@@ -47,6 +51,7 @@ class BondLaw:
     check: object = None
     constants: object = None
     parameters: object = None
+    bond_defaults: dict = field(default_factory=dict)
 
     @property
     def softens(self) -> bool:

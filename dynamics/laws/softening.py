@@ -4,7 +4,8 @@ Scene keys: ``bond_softening_onset`` φ ∈ (0, 1], ``bond_fracture_energy_j_m2`
 ``bond_removal_damage`` D_max ∈ (0, 1]. Per-bond state: ``bond_softening`` (φ, G_f),
 ``bond_damage`` D and ``bond_dissipated_energy`` [J] (in the VTU snapshots; the energy also in
 ``breakage.csv`` at removal). Kernel: ``verdict`` (below) run by the batch chain of
-``dynamics.bond_batches``.
+``dynamics.bond_batches``. A preset or scene file choosing the law also takes the bonds of its
+softening concrete (``CONCRETE``: E_b, S_T, S_S) unless it sets them.
 
 The bond keeps the brittle law's incremental update (``dynamics.bond_law``, SPEC 3.3 steps
 1–5) for its *effective* forces F̄ — the forces of the undamaged bond — and carries
@@ -155,9 +156,17 @@ def check_law_parameters(onset, fracture_energy, removal_damage=REMOVAL_DAMAGE, 
         raise ValueError(f"{what}: {names[2]} must lie in (0, 1]; got {removal_damage!r}")
 
 
-#: The law's scene keys and their defaults (those of examples/softening_concrete.toml).
+#: The law's scene keys and their defaults: with ``CONCRETE`` the softening concrete chosen for the
+#: reference cylinder (configuration K of benchmarks/results/softening_choice.json, measured on five
+#: seeds in benchmarks/results/softening_reference.json).
 SCENE_KEYS = {"bond_softening_onset": 0.05, "bond_fracture_energy_j_m2": 2500.0,
               "bond_removal_damage": REMOVAL_DAMAGE}
+
+#: The bonds of the softening concrete, which a preset or scene file choosing ``bond_law = "softening"``
+#: takes unless it sets them (``BondLaw.bond_defaults``): E_b [Pa], S_T and S_S [Pa]. Under this law
+#: the brittle reference's bonds (E_b = 35 GPa, S_T = S_S = 60 MPa) give a concrete far stronger
+#: than normal that peaks far too late.
+CONCRETE = {"bond_youngs_modulus_pa": 47.5e9, "bond_tensile_strength_pa": 30e6, "bond_shear_strength_pa": 30e6}
 
 
 def check_scene_keys(values):
@@ -185,6 +194,6 @@ LAW = BondLaw("softening", verdict=verdict, constant_rows=2, scene_keys=SCENE_KE
               bond_state=("bond_softening", "bond_damage", "bond_dissipated_energy"),
               breakage_columns={"dissipated_energy_j": "bond_dissipated_energy"},
               vtu_fields={"damage": "bond_damage", "dissipated_energy": "bond_dissipated_energy"},
-              check=check_scene_keys, constants=constants, parameters=parameters)
+              check=check_scene_keys, constants=constants, parameters=parameters, bond_defaults=CONCRETE)
 
-__all__ = ["LAW", "SCENE_KEYS"]
+__all__ = ["CONCRETE", "LAW", "SCENE_KEYS"]

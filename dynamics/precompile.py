@@ -1,6 +1,6 @@
 """Compile the numba kernels into numba's on-disk cache ahead of use, several processes at once.
 
-numba compiles a kernel on its first call (about 1.5 min of CPU for all of them) and keeps the
+numba compiles a kernel on its first call (about 75 s of CPU for all of them) and keeps the
 machine code in its cache (``__pycache__`` beside the sources, or ``NUMBA_CACHE_DIR``). Processes
 that start together on a fresh installation — a study's workers, a test run's workers — would
 each compile the same kernels; ``compile_kernels`` compiles them once, its jobs spread over

@@ -10,7 +10,7 @@ Before the workers start, the numba kernels are compiled into numba's cache once
 spread over the workers' cores (``dynamics.precompile``): otherwise every worker, and every
 process a test starts (a study's Dask workers, a command run as a subprocess), compiles the same
 kernels on a fresh installation — measured 420 s of CPU more than with a warm cache, against
-about 100 s to compile them once.
+about 75 s to compile them once.
 """
 import os
 

@@ -163,3 +163,29 @@ def test_interrupted_calibration_lists_its_finished_runs(tmp_path, capsys):
     assert all(np.isnan(row["compressive_strength_pa"]) for row in rows if row["status"] != "finished")
     err = capsys.readouterr().err
     assert f"interrupted: {len(finished)} of the 6 runs asked for are finished" in err and "Traceback" not in err
+
+
+def test_values_the_calibration_replaces_are_named():
+    """A user's value of a fixed parameter, or of one the calibration chooses, is listed with what
+    replaces it; a fixed value the user repeats is not, nor a parameter outside the fixed set."""
+    from dynamics.studies.calibration import SPEC5_FIXED, replaced_by_calibration
+
+    base = preset("tiny", particle_sliding_friction=0.3, contact_radius_multiplier=SPEC5_FIXED["contact_radius_multiplier"],
+                  bond_tensile_strength_pa=45e6, density_kg_m3=2500.0)
+    given = {"particle_sliding_friction", "contact_radius_multiplier", "bond_tensile_strength_pa", "density_kg_m3"}
+    assert replaced_by_calibration(base, given) == [
+        {"key": "bond_tensile_strength_pa", "user_value": 45e6, "calibration_value": None},
+        {"key": "particle_sliding_friction", "user_value": 0.3,
+         "calibration_value": SPEC5_FIXED["particle_sliding_friction"]}]
+    assert replaced_by_calibration(base, set()) == []
+
+
+def test_calibrate_command_warns_of_a_replaced_value_before_any_run(tmp_path, capsys):
+    from bondframe import cli
+
+    code = cli.main(["calibrate", "--preset", "tiny", "--target-strength", "40e6", "--eurocode", "--serial",
+                     "--set", "particle_sliding_friction=0.3", "--strengths", "1e6,x", "--out", str(tmp_path / "c")])
+    err = capsys.readouterr().err
+    assert code == 2 and "--strengths: 'x' is not a number" in err        # refused, after the warning
+    assert "warning: particle_sliding_friction = 0.3 is not used: the calibration fixes it at 0.5" in err
+    assert not (tmp_path / "c" / "runs").exists()

@@ -20,7 +20,8 @@ from ..labtests.registry import REGISTRY
 from ..output import run_provenance, write_json_atomic
 from ..scene import PRESETS, scene_file_keys
 from ..studies.calibration import (DEFAULT_MODULI, DEFAULT_STRENGTHS, calibrate, calibration_markdown,
-                                   calibration_parameters, check_targets, eurocode_targets)
+                                   calibration_parameters, check_targets, eurocode_targets, fixed_parameters_text,
+                                   replaced_by_calibration, replacement_note)
 from ..studies.executors import make_executor, run_study
 from ..studies.runs import RunSpec, finished_summary
 from ..studies.sweep import OUTPUTS, influence_matrix, matrix_lines, plan_study, result_row, run_sweep, write_results
@@ -92,6 +93,12 @@ def executor_from_args(args):
                          args.threads_per_worker, args.retries)
 
 
+def given_keys(args) -> set:
+    """The scene keys the user set: by --set and in the --scene file."""
+    given = {item.split("=", 1)[0].strip() for item in args.set}
+    return given | scene_file_keys(args.scene) if args.scene else given
+
+
 def study_parameters(args):
     """The base scene of a study: the command's scene, with the automatic time step (``time_step_s =
     None``, "auto" in scene files) unless the command line or the scene file sets the time step
@@ -100,10 +107,7 @@ def study_parameters(args):
     from dataclasses import replace
 
     base = parameters_from_args(args)
-    given = {item.split("=", 1)[0].strip() for item in args.set}
-    if args.scene:
-        given |= scene_file_keys(args.scene)
-    return base if "time_step_s" in given else replace(base, time_step_s=None)
+    return base if "time_step_s" in given_keys(args) else replace(base, time_step_s=None)
 
 
 def list_finished_runs(plan, out):
@@ -179,7 +183,9 @@ def add_calibrate_command(subparsers):
         description="Fit E_b ≈ c₁ E_c(0.4) and f_c′(S_T) at two E_b from runs, invert for the target, verify by a "
                     "run and correct by secant steps until f_c′ and E_c(0.4) are within --tolerance. Writes "
                     "calibration.json, calibration.md, calibrated_scene.json (for bondframe uniaxial --scene), "
-                    "calibration_fits.png and runs.csv (every run made, rewritten as each finishes).",
+                    "calibration_fits.png and runs.csv (every run made, rewritten as each finishes). The procedure "
+                    "of Brown's thesis (2013) fixes these parameters (a value your scene or --set gives them is "
+                    f"replaced, with a warning, and listed in calibration.json): {fixed_parameters_text()}.",
         epilog="example: bondframe calibrate --target-strength 40e6 --eurocode --preset small --out calib")
     scene_options(parser, "reference")
     parser.add_argument("--target-strength", type=number(float, 0.0), required=True, help="target f_c′ [Pa]")
@@ -216,6 +222,9 @@ def calibrate_command(args):
     try:
         check_targets(args.target_strength, args.target_modulus)
         base = study_parameters(args)
+        replaced = replaced_by_calibration(base, given_keys(args))
+        for item in replaced:
+            print(f"warning: {replacement_note(item)}", file=sys.stderr)
         moduli = option_values(args.moduli, "bond_youngs_modulus_pa", "--moduli")
         strengths = option_values(args.strengths, "bond_tensile_strength_pa", "--strengths")
         strength_moduli = (option_values(args.strength_moduli, "bond_youngs_modulus_pa", "--strength-moduli")
@@ -274,6 +283,7 @@ def calibrate_command(args):
               f"(listed in {out / 'runs.csv'}); the same command continues", file=sys.stderr)
         return INTERRUPTED
     result["eurocode_exponent"] = exponent if args.eurocode else None
+    result["replaced_user_values"] = replaced
     result["provenance"] = run_provenance()
     write_json_atomic(out / "calibration.json", result)
     (out / "calibration.md").write_text(calibration_markdown(result, exponent))

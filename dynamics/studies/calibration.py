@@ -57,6 +57,38 @@ def calibration_parameters(base: SceneParameters, bond_modulus_pa, tensile_stren
     return p
 
 
+#: What the calibration chooses itself: E_b and S_T (fitted) and the strengths tied to S_T.
+CHOSEN = ("bond_youngs_modulus_pa", "bond_tensile_strength_pa", "bond_compressive_strength_pa",
+          "bond_shear_strength_pa")
+
+
+def replaced_by_calibration(base: SceneParameters, given) -> list[dict]:
+    """The values among ``given`` (the keys the user set: scene file, ``--set``) that the
+    calibration replaces: each a dict of key, the user's value and the calibration's (None for
+    the parameters it chooses, ``CHOSEN``); a fixed value equal to the user's is not listed."""
+    replaced = []
+    for key in sorted(set(given) & (set(SPEC5_FIXED) | set(CHOSEN))):
+        user = getattr(base, key)
+        if key in SPEC5_FIXED and user == SPEC5_FIXED[key]:
+            continue
+        replaced.append({"key": key, "user_value": user, "calibration_value": SPEC5_FIXED.get(key)})
+    return replaced
+
+
+def replacement_note(item) -> str:
+    """One entry of ``replaced_by_calibration`` in words."""
+    how = (f"the calibration fixes it at {item['calibration_value']!r}" if item["calibration_value"] is not None
+           else "the calibration chooses it")
+    return f"{item['key']} = {item['user_value']!r} is not used: {how}"
+
+
+def fixed_parameters_text() -> str:
+    """The fixed set and the ties, for ``--help`` and the output."""
+    fixed = ", ".join(f"{key} = {value:g}" for key, value in SPEC5_FIXED.items())
+    return (f"{fixed}; S_C = {COMPRESSIVE_TO_TENSILE:g} S_T, S_S = {SHEAR_TO_TENSILE:g} S_T; "
+            "E_b and S_T are fitted")
+
+
 # ----------------------------------------------------------------------------- fits and inversion
 def fit_modulus(bond_moduli, secant_moduli) -> float:
     """c₁ of the least-squares line through the origin E_b = c₁ E_c(0.4)."""
@@ -278,7 +310,11 @@ def calibration_markdown(calibration, exponent=0.3) -> str:
              f"Fits: E_b = {calibration['fits']['c1']:.4f} E_c(0.4); f_c′(S_T) quadratics at E_b = "
              + ", ".join(f"{c['bond_youngs_modulus_pa'] / 1e9:g} GPa" for c in calibration["fits"]["strength_curves"])
              + f". Converged within {100 * calibration['tolerance']:g} %: {'yes' if calibration['converged'] else 'NO'}.", "",
-             "| iteration | E_b [GPa] | S_T [MPa] | E_c(0.4) [GPa] (error) | f_c′ [MPa] (error) |", "|---|---|---|---|---|"]
+             f"Fixed by the procedure: {fixed_parameters_text()}.", ""]
+    replaced = calibration.get("replaced_user_values") or []
+    if replaced:
+        lines += ["Values of the scene or --set: " + "; ".join(replacement_note(item) for item in replaced) + ".", ""]
+    lines += ["| iteration | E_b [GPa] | S_T [MPa] | E_c(0.4) [GPa] (error) | f_c′ [MPa] (error) |", "|---|---|---|---|---|"]
     for it in calibration["iterations"]:
         lines.append(f"| {it['iteration']} | {it['bond_youngs_modulus_pa'] / 1e9:.4g} | {it['bond_tensile_strength_pa'] / 1e6:.4g} | "
                      f"{it['secant_modulus_0.4_pa'] / 1e9:.4g} ({100 * it['modulus_error']:+.2f} %) | "
@@ -291,4 +327,5 @@ def calibration_markdown(calibration, exponent=0.3) -> str:
 
 
 __all__ = ["calibrate", "invert", "predict", "make_fits", "fit_modulus", "fit_strength", "calibration_parameters",
-           "calibration_table", "eurocode_targets", "SPEC5_FIXED"]
+           "calibration_table", "eurocode_targets", "SPEC5_FIXED", "CHOSEN", "replaced_by_calibration",
+           "replacement_note", "fixed_parameters_text"]

@@ -1,4 +1,5 @@
-"""The quasi-static indicator of the platen tests and the adaptive loading rate (``dynamics.labtests.rate``)."""
+"""The quasi-static indicator of the quasi-static tests, the actuators' work it divides by, and the
+adaptive loading rate of the platen tests (``dynamics.labtests.rate``)."""
 from __future__ import annotations
 
 import json
@@ -6,7 +7,8 @@ import json
 import numpy as np
 import pytest
 
-from dynamics.labtests.rate import RISE, AdaptiveRate, PlatenWork, next_rate_factor, quasi_static_indicator
+from dynamics.labtests.rate import (RISE, ActuatorWork, AdaptiveRate, next_rate_factor, platen_work,
+                                    quasi_static_indicator, traction_actuator, wall_actuator)
 from dynamics.labtests.uniaxial import run_platen_test
 from dynamics.output import read_series
 from dynamics.scene import build_specimen, make_packing, preset
@@ -40,13 +42,13 @@ def test_quasi_static_indicator_is_kinetic_over_work_and_nan_without_work():
 
 
 class Wall:
-    def __init__(self, z):
-        self.point, self.normal_force = np.array([0.0, 0.0, z]), 0.0
+    def __init__(self, z, normal=(0.0, 0.0, 1.0)):
+        self.point, self.normal_force, self.normal = np.array([0.0, 0.0, z]), 0.0, np.array(normal, float)
 
 
 def test_platen_work_is_the_trapezoid_of_force_over_travel_once_a_step():
-    top, bottom = Wall(1.0), Wall(0.0)
-    work = PlatenWork(top, bottom)
+    top, bottom = Wall(1.0, (0.0, 0.0, -1.0)), Wall(0.0)
+    work = platen_work(top, bottom)
     assert work.update(0) == 0.0                                        # where W counts from
     top.point[2], top.normal_force, bottom.point[2], bottom.normal_force = 0.9, 10.0, 0.05, 6.0
     assert work.update(5) == pytest.approx(0.5 * 10.0 * 0.1 + 0.5 * 6.0 * 0.05, rel=1e-15)
@@ -55,10 +57,41 @@ def test_platen_work_is_the_trapezoid_of_force_over_travel_once_a_step():
     top.point[2], top.normal_force = 0.8, 20.0
     expected = 0.65 + 0.5 * (10.0 + 20.0) * 0.1 + 0.0
     assert work.update(9) == pytest.approx(expected, rel=1e-15)
-    again = PlatenWork(Wall(3.0), Wall(-3.0))
-    again.top, again.bottom = top, bottom
+    again = platen_work(top, bottom)
     again.set_history(saved)
     assert again.update(9) == work.work
+    # a checkpoint of the platens' work as it was kept before the readings (F, s): z_top, not −z_top
+    legacy = platen_work(top, bottom)
+    legacy.set_history({"work_j": saved["work_j"], "step": saved["step"],
+                        "last": np.array([10.0, 6.0, 0.9, 0.05])})
+    assert legacy.update(9) == work.work
+    with pytest.raises(ValueError, match="older version"):
+        ActuatorWork([wall_actuator(top)]).set_history({"work_j": 0.0, "step": 1, "last": np.zeros(2)})
+
+
+def test_actuator_work_sums_each_actuators_trapezoid_and_counts_work_taken_back():
+    """Three actuators, one of them (a servo wall backing off under load) doing negative work."""
+    readings = {"a": (0.0, 0.0), "b": (2.0, 1.0), "c": (4.0, -1.0)}
+    work = ActuatorWork([lambda name=name: readings[name] for name in "abc"])
+    assert work.update(3) == 0.0
+    readings.update(a=(4.0, 0.5), b=(2.0, 1.0), c=(2.0, -1.25))         # b does not move: no work
+    first = 0.5 * 4.0 * 0.5 + 0.0 + 0.5 * (4.0 + 2.0) * (-0.25)
+    assert work.update(4) == pytest.approx(first, rel=1e-15)
+    assert work.indicator(type("S", (), {"step": 4, "masses": np.ones(1), "velocities": np.ones((1, 3)),
+                                         "rotary_inertias": np.zeros(1),
+                                         "angular_velocities": np.zeros((1, 3))})()) == pytest.approx(1.5 / first)
+    readings.update(a=(6.0, 1.0))
+    assert work.update(6) == pytest.approx(first + 0.5 * 10.0 * 0.5, rel=1e-15)
+
+
+def test_a_wall_actuator_is_its_normal_force_over_its_travel_along_the_normal_and_a_traction_its_shares():
+    wall = Wall(0.3, (0.0, 0.0, -1.0))
+    wall.point[:2], wall.normal_force = (5.0, -7.0), 12.0
+    assert wall_actuator(wall)() == (12.0, -0.3)                         # x, y of the point play no part
+    state = type("S", (), {"positions": np.array([[1.0, 0.0, 0.0], [3.0, 9.0, 9.0], [7.0, 0.0, 0.0]])})()
+    traction = type("T", (), {"force": 5.0, "particles": np.array([0, 1]), "shares": np.array([0.25, 0.75]),
+                              "direction": np.array([-1.0, 0.0, 0.0])})()
+    assert traction_actuator(traction, state)() == (5.0, -(0.25 * 1.0 + 0.75 * 3.0))
 
 
 class Rig:

@@ -187,6 +187,12 @@ def test_the_bending_command_and_its_size_series(tmp_path):
     assert summary["nominal_strength_pa"] == pytest.approx(1.5 * summary["peak_load_n"] * 0.08 / (0.01 * 0.02**2))
     assert summary["characteristic_length_m"] == pytest.approx(30e9 * summary["fracture_energy_j_m2"] / 9e12)
     assert (out / "bending_curves.png").is_file() and (out / "crack_face.png").is_file()
+    # the quasi-static indicator: E_k over the pin's work, the trapezoid of P over the pin travel
+    load, travel = series["load_n"], series["pin_travel_m"]
+    work = np.concatenate([[0.0], np.cumsum(0.5 * (load[1:] + load[:-1]) * np.diff(travel))])
+    expected = np.where(work > 0, series["kinetic_energy_j"] / np.where(work > 0, work, 1.0), np.nan)
+    assert np.isnan(series["quasi_static_indicator"][0]) and np.count_nonzero(work > 0) > len(work) // 2
+    np.testing.assert_allclose(series["quasi_static_indicator"], expected, rtol=1e-9)
     assert main(["bending", "--out", str(out), "--resume", "--no-progress"]) == 0
     assert main(["bending", "--preset", "beam_tiny", "--out", str(tmp_path / "x"), "--depths", "0.02"]) == 2
     base = preset("beam_tiny", **FAST)

@@ -135,6 +135,12 @@ def test_a_tiny_frp_scene_runs_end_to_end_through_the_cli(tmp_path, capsys):
     assert summary["stop_reason"].startswith("grip travel reached")
     assert series["pull_m"][-1] >= 4e-5 - 1e-12
     np.testing.assert_allclose(np.diff(series["pull_m"]), 2e-6, rtol=1e-6)      # the grip moves at v
+    # the quasi-static indicator: E_k over the grip's work, the trapezoid of P over the grip travel
+    load, pull = series["load_n"], series["pull_m"]
+    work = np.concatenate([[0.0], np.cumsum(0.5 * (load[1:] + load[:-1]) * np.diff(pull))])
+    assert np.isnan(series["quasi_static_indicator"][0]) and np.all(work[1:] > 0)
+    np.testing.assert_allclose(series["quasi_static_indicator"][1:], series["kinetic_energy_j"][1:] / work[1:],
+                               rtol=1e-9)
     assert len([key for key in series if key.startswith("strip_u_")]) == 5 + 1 + 2
     for name in ("load_slip.png", "strain_profiles.png", "failure_depth.png", "snapshot_start.vtu",
                  "snapshot_peak.vtu", "snapshot_end.vtu", "breakage.csv"):

@@ -24,7 +24,46 @@ from dynamics.studies.sweep import plan_study
 
 ELASTIC = dict(bond_tensile_strength_pa=1e15, bond_compressive_strength_pa=1e15, bond_shear_strength_pa=1e15)
 RATE = 30.0
-RUN = MultiaxialRun("multiaxial-run")
+
+
+class RecordedRun(MultiaxialRun):
+    """A multiaxial run whose series also records, for the check of its quasi-static indicator,
+    every wall's force on the cube along its axis (−F_k of the particles on it) and its position
+    there, and every traction's force and the r²-weighted mean position of its particles."""
+
+    def rig(self, state, p, layout, options, initial_positions):
+        rig = super().rig(state, p, layout, options, initial_positions)
+        columns = rig.quantities
+
+        def quantities(labels=None):
+            recorded = columns(labels)
+            for wall in rig.walls:
+                k = int(np.argmax(np.abs(wall.direction if hasattr(wall, "shares") else wall.normal)))
+                if hasattr(wall, "shares"):           # a traction: force σ_t A along its direction
+                    recorded[f"{wall.name}_force_n"] = lambda e, w=wall, k=k: float(w.force * w.direction[k])
+                    recorded[f"{wall.name}_at_m"] = lambda e, w=wall, k=k: float(
+                        np.sum(w.shares * state.positions[w.particles, k]))
+                else:
+                    recorded[f"{wall.name}_force_n"] = lambda e, w=wall, k=k: -float(w.force[k])
+                    recorded[f"{wall.name}_at_m"] = lambda e, w=wall, k=k: float(w.point[k])
+            return recorded
+
+        rig.quantities = quantities
+        return rig
+
+
+def assert_indicator_is_kinetic_over_the_work_of_the_walls(series):
+    """q = E_k/W with W the trapezoid of each wall's (traction's) force over its recorded positions."""
+    work = np.zeros(len(series["step"]))
+    for name in [key[:-len("_force_n")] for key in series if key.endswith("_force_n")]:
+        force, position = series[f"{name}_force_n"], series[f"{name}_at_m"]
+        work[1:] += np.cumsum(0.5 * (force[1:] + force[:-1]) * np.diff(position))
+    assert np.isnan(series["quasi_static_indicator"][0]) and np.count_nonzero(work > 0) > len(work) // 2
+    expected = np.where(work > 0, series["kinetic_energy_j"] / np.where(work > 0, work, 1.0), np.nan)
+    np.testing.assert_allclose(series["quasi_static_indicator"], expected, rtol=1e-9)
+
+
+RUN = RecordedRun("multiaxial-run")
 
 
 @pytest.fixture(scope="module")
@@ -97,6 +136,7 @@ def test_servo_walls_hold_the_lateral_pressure_on_an_elastic_cube(confined):
     assert series["axial_stress_pa"][-1] > 2 * pressure
     assert np.allclose(series["volumetric_strain"],
                        series["axial_strain"] + series["strain_x"] + series["strain_y"], rtol=0, atol=1e-15)
+    assert_indicator_is_kinetic_over_the_work_of_the_walls(series)
 
 
 def test_biaxial_stress_ratio_holds_up_to_the_peak(packing, tmp_path):
@@ -111,6 +151,7 @@ def test_biaxial_stress_ratio_holds_up_to_the_peak(packing, tmp_path):
     assert np.max(np.abs(held - ratio)) <= 0.02 * ratio
     assert summary["stress_x_at_peak_pa"] == series["stress_x_pa"][peak]
     assert np.all(series["stress_y_pa"] == 0.0)                      # the third direction is free
+    assert_indicator_is_kinetic_over_the_work_of_the_walls(series)
 
 
 def test_tension_compression_traction_follows_the_ratio_exactly(packing, tmp_path):
@@ -118,6 +159,7 @@ def test_tension_compression_traction_follows_the_ratio_exactly(packing, tmp_pat
     loaded = series["axial_stress_pa"] > 0
     assert np.allclose(series["stress_x_pa"][loaded], -0.1 * series["axial_stress_pa"][loaded], rtol=1e-12, atol=0)
     assert series["strain_x"][-1] < 0 < series["axial_strain"][-1]    # the tension pair stretches
+    assert_indicator_is_kinetic_over_the_work_of_the_walls(series)
 
 
 def test_lateral_strains_of_an_elastic_cube_give_the_poisson_ratio_of_the_uniaxial_test(packing, tmp_path):
@@ -170,7 +212,7 @@ def test_interrupted_run_resumes_to_the_same_series(packing, confined, tmp_path,
     resumed = run_test(RUN, tmp_path / "part", None, progress=False, parallel=False, resume=True)
     again = read_series(tmp_path / "part")
     for column in series:
-        assert np.array_equal(again[column], series[column]), column
+        assert np.array_equal(again[column], series[column], equal_nan=True), column
     assert {k: v for k, v in resumed.items() if k != "run_seconds"} == {k: v for k, v in full.items()
                                                                          if k != "run_seconds"}
 

@@ -58,6 +58,23 @@ def test_tension_measures_f_t_at_the_peak_and_ends_past_it(tension_run):
     assert all(path.stat().st_size > 0 for path in paths)
 
 
+def kinetic_over_work(series, work):
+    """E_k/W from the series' kinetic energy and a W recomputed from its columns; NaN where W ≤ 0."""
+    return np.where(work > 0, series["kinetic_energy_j"] / np.where(work > 0, work, 1.0), np.nan)
+
+
+def test_the_tension_series_indicator_is_kinetic_energy_over_the_work_of_the_grips(tension_run):
+    """Each grip moves half the grip separation δ = ε_grip L: W from the series' grip forces and strain."""
+    out, _ = tension_run
+    series = read_series(out)
+    free_length = json.loads((out / "run.json").read_text())["layout"]["free_length_m"]
+    force = series["top_force_n"] + series["bottom_force_n"]
+    travel = 0.5 * free_length * series["grip_strain"]                  # of each grip
+    work = np.concatenate([[0.0], np.cumsum(0.5 * (force[1:] + force[:-1]) * np.diff(travel))])
+    assert np.isnan(series["quasi_static_indicator"][0]) and np.all(work[1:] > 0)
+    np.testing.assert_allclose(series["quasi_static_indicator"], kinetic_over_work(series, work), rtol=1e-9)
+
+
 def test_the_grips_hold_exactly_the_end_slices_and_move_with_them(tension_run):
     out, summary = tension_run
     saved = json.loads((out / "run.json").read_text())

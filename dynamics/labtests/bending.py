@@ -15,6 +15,8 @@ Every sample (``travel_per_sample`` D of pin travel) the series records
 - the CMOD: the mean x of the bottom-face particles (lowest surface within 2 r_max of z = 0)
   within 2 r_max right of the notch less that of those left of it, less its initial value;
 - broken bonds by mode, intact bonds, kinetic energy;
+- the quasi-static indicator q = E_k/W (``rate.ActuatorWork``), W the work of the loading pin,
+  the trapezoid of P over the pin travel summed over the samples (the supports stand still);
 
 and the test stops on the descending branch when P ≤ ``stop_stress_fraction`` P_max, at the
 CMOD limit (option), or when the pin has travelled ``max_strain`` D. The summary
@@ -37,15 +39,18 @@ from ..output import read_series
 from ..scene import beam_geometry
 from ..walls import RollerWall
 from .measures import peak_record
+from .rate import ActuatorWork
 from .rigs import platen_material
 from .runner import LabTest
+from .stops import rig_parts_history, set_rig_parts_history
 
 #: Radius of the rollers (the two supports and the loading pin) over the beam depth D.
 ROLLER_RADIUS_RATIO = 0.15
 #: A beam narrower than this many mean particle diameters is a thin beam (said in the summary).
 MIN_WIDTH_DIAMETERS = 5.0
 SERIES_COLUMNS = ("pin_travel_m", "deflection_m", "yoke_deflection_m", "load_n", "support_force_n", "cmod_m",
-                  "broken_tension", "broken_compression", "broken_shear", "intact_bonds", "kinetic_energy_j")
+                  "broken_tension", "broken_compression", "broken_shear", "intact_bonds", "kinetic_energy_j",
+                  "quasi_static_indicator")
 
 
 def roller_height(positions, radii, x_axis, radius, above) -> float:
@@ -87,7 +92,8 @@ def bending_layout(state, p) -> dict:
 
 
 class BendingRig:
-    """The two supports and the loading pin, with the load, deflection and CMOD measures."""
+    """The two supports and the loading pin, with the load, deflection and CMOD measures and the
+    work the pin did (``work``, ``rate.ActuatorWork``)."""
 
     def __init__(self, state, p, layout, initial_positions):
         self.state, self.parameters, self.layout = state, p, layout
@@ -106,6 +112,7 @@ class BendingRig:
         self.sets = {name: np.asarray(layout[name], np.int64) for name in
                      ("cmod_left", "cmod_right", "yoke_mid", "yoke_left", "yoke_right")}
         self.start = {name: initial[members].mean(axis=0) for name, members in self.sets.items()}
+        self.work = ActuatorWork((lambda: (self.load(), self.travel()),))
 
     def _shift(self, name, k):
         """Mean displacement of the particle set ``name`` along axis ``k`` [m]."""
@@ -145,13 +152,15 @@ class BendingRig:
                 "support_force_n": lambda e: self.support_force(), "cmod_m": lambda e: self.cmod(),
                 "broken_tension": broken(1), "broken_compression": broken(2), "broken_shear": broken(3),
                 "intact_bonds": lambda e: int(np.count_nonzero(state.bond_intact)),
-                "kinetic_energy_j": lambda e: kinetic_energy(state)}
+                "kinetic_energy_j": lambda e: kinetic_energy(state),
+                "quasi_static_indicator": lambda e: self.work.indicator(state)}
 
 
 class LoadDropStop:
     """Ends a bending test on the descending branch: P ≤ ``fraction`` P_max once P has fallen
     below the peak and a bond has broken (a crack, not the beam bouncing off the first contact);
-    CMOD ≥ ``cmod_limit``; or pin travel ≥ ``max_travel``. Keeps the peak."""
+    CMOD ≥ ``cmod_limit``; or pin travel ≥ ``max_travel``. Keeps the peak, and the pin's work
+    (``rig.work``) in the checkpoint."""
 
     def __init__(self, rig, every, progress, fraction, cmod_limit, max_travel):
         self.rig, self.every, self.progress = rig, max(1, int(every)), progress
@@ -163,6 +172,7 @@ class LoadDropStop:
         history = {"peak_load_n": np.array(self.peak_load), "peak_deflection_m": np.array(self.peak_deflection),
                    "reason": np.array(self.reason or "")}
         history.update({f"peak_state/{key}": value for key, value in (self.peak_state or {}).items()})
+        history.update(rig_parts_history(self.rig))
         return history
 
     def set_history(self, history: dict):
@@ -171,6 +181,7 @@ class LoadDropStop:
         self.peak_load, self.peak_deflection = float(history["peak_load_n"]), float(history["peak_deflection_m"])
         self.reason = str(history["reason"]) or None
         self.peak_state = {key: np.array(value) for key, value in histories_of(history, "peak_state").items()} or None
+        set_rig_parts_history(self.rig, history)
 
     def peak_values(self) -> dict:
         return {"peak_load_n": self.peak_load, "peak_deflection_m": self.peak_deflection}

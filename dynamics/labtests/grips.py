@@ -20,7 +20,10 @@ Measurements (``GripRig``; compression counts negative here, tension positive):
 - crack opening w = Σ_k (Δū_k − ε_el Δz̄_k) over the gaps between neighbouring slices, with
   ε_el = median_k Δū_k/Δz̄_k the strain of the uncracked slices: the grip separation less the
   elastic stretch, so w ≈ 0 before cracking and the opening of the crack(s) after; the crack
-  lies in the gap of the largest excess Δū_k − ε_el Δz̄_k (its height is ``crack_z_m``).
+  lies in the gap of the largest excess Δū_k − ε_el Δz̄_k (its height is ``crack_z_m``);
+- the quasi-static indicator q = E_k/W (``rate.ActuatorWork``), W the work of the grips:
+  the trapezoid of T_top over the top grip's mean z and of T_bottom over minus the bottom
+  grip's mean z, summed over the samples (E_k includes the grips' own ½ m v²).
 """
 from __future__ import annotations
 
@@ -28,12 +31,13 @@ import numpy as np
 
 from ..integrate import kinetic_energy
 from ..measurements import platen_stress
+from .rate import ActuatorWork
 from .rigs import loaded_area
 
 #: Series columns of a grip test (besides step, time).
 SERIES_COLUMNS = ("grip_strain", "gauge_strain", "stress_pa", "crack_opening_m", "crack_z_m", "top_force_n",
                   "bottom_force_n", "broken_tension", "broken_compression", "broken_shear", "intact_bonds",
-                  "kinetic_energy_j")
+                  "kinetic_energy_j", "quasi_static_indicator")
 
 
 def mean_diameter(p) -> float:
@@ -121,7 +125,8 @@ def slice_profile(displacements, initial_z, gauge_slices):
 
 
 class GripRig:
-    """The two grips of ``grip_layout`` and the measurements between them (the module docstring)."""
+    """The two grips of ``grip_layout`` and the measurements between them (the module docstring),
+    with the work the grips did (``work``, ``rate.ActuatorWork``)."""
 
     walls = ()
 
@@ -142,6 +147,8 @@ class GripRig:
         self.gap_z = 0.5 * (self.initial_z[:-1] + self.initial_z[1:])
         self.inner_faces = tuple(layout["inner_faces_m"])
         self._profile = (-1, None)
+        self.work = ActuatorWork((lambda: (self.forces()[0], float(self.state.positions[self.top, 2].mean())),
+                                  lambda: (self.forces()[1], -float(self.state.positions[self.bottom, 2].mean()))))
 
     def displacements(self) -> np.ndarray:
         """ū_k of the grips and slices [m]."""
@@ -183,4 +190,5 @@ class GripRig:
                 "bottom_force_n": lambda engine: self.forces()[1],
                 "broken_tension": broken(1), "broken_compression": broken(2), "broken_shear": broken(3),
                 "intact_bonds": lambda engine: int(np.count_nonzero(state.bond_intact)),
-                "kinetic_energy_j": lambda engine: kinetic_energy(state)}
+                "kinetic_energy_j": lambda engine: kinetic_energy(state),
+                "quasi_static_indicator": lambda engine: self.work.indicator(state)}

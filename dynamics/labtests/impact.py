@@ -9,6 +9,10 @@ repeats this over several speeds and writes ``impact.json`` after each one.
 
 Default duration: gap/v + 2e-4 s, a few Hertz contact times t_c = 2.87 (m*²/(r* E*² v))^{1/5}
 (≈ 70 μs for a 10 mm steel sphere at 10 m/s).
+
+The series has no quasi-static indicator (``rate.quasi_static_indicator``, a column of every
+quasi-static test): the impact is a dynamic test by design, the sphere's kinetic energy is its
+load and no actuator does work on the disc, so E_k/W would measure nothing.
 """
 from __future__ import annotations
 

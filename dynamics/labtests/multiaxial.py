@@ -17,7 +17,9 @@ platen test's, ε_z = (h₀ − h)/h₀ with h the platen gap plus the largest o
 the lateral strains ε_x, ε_y are minus the least-squares stretch of the particles of the two face
 layers of that axis that still hold a bond (``measurements.axis_stretch``; as strain gauges on the
 faces — a wall's travel would follow only the outermost particle, and a particle broken loose
-moves without straining anything), with walls or without. ε_v = ε_x + ε_y + ε_z.
+moves without straining anything), with walls or without. ε_v = ε_x + ε_y + ε_z. The series'
+quasi-static indicator q = E_k/W (``rate.ActuatorWork``) counts the work of every wall (its normal
+force over the travel of its plane, the confinement included) and of the tractions since the start.
 """
 from __future__ import annotations
 
@@ -37,6 +39,7 @@ from ..walls import PlaneWall
 from .cube import is_cube
 from .measures import broken_by_pair
 from .platen import TYPICAL_PEAK_STRAIN, sample_interval, step_budget
+from .rate import ActuatorWork, traction_actuator, wall_actuator
 from .rigs import platen_material
 from .runner import LabTest, read_result, run_test
 from .stops import DescendingBranchStop
@@ -52,7 +55,7 @@ STRAIN_PER_TRANSIT = 1e-4
 WALL_FRICTION = 0.0
 SERIES_COLUMNS = ("axial_strain", "axial_stress_pa", "strain_x", "strain_y", "stress_x_pa", "stress_y_pa",
                   "volumetric_strain", "broken_tension", "broken_compression", "broken_shear", "intact_bonds",
-                  "load_carrying_contacts", "kinetic_energy_j")
+                  "load_carrying_contacts", "kinetic_energy_j", "quasi_static_indicator")
 
 
 #: Richart, Brandtzaeg & Brown (1928): f_cc = f_c + 4.1 σ_lat.
@@ -106,7 +109,8 @@ def cube_layout(state, p, options) -> dict:
 
 
 class MultiaxialRig:
-    """The platens, servo walls or tractions of one multiaxial run and the measurements of its series."""
+    """The platens, servo walls or tractions of one multiaxial run and the measurements of its series,
+    with the work they did (``work``, ``rate.ActuatorWork``)."""
 
     def __init__(self, state, p, layout, options, initial_positions):
         self.state, self.parameters, self.options = state, p, options
@@ -160,8 +164,10 @@ class MultiaxialRig:
                     FaceTraction(layout[f"{side}_faces"]["x"], unit(0, sign), self.areas[0],
                                  lambda state: -ratio * self.stress(), state.radii, name=f"x_{side}_traction")
                     for side, sign in (("low", -1.0), ("high", 1.0)))
-        self.walls = (self.bottom, self.top, *[wall for pair in self.pairs.values() for wall in pair],
-                      *self.tractions)
+        planes = (self.bottom, self.top, *[wall for pair in self.pairs.values() for wall in pair])
+        self.walls = (*planes, *self.tractions)
+        self.work = ActuatorWork([wall_actuator(wall) for wall in planes]
+                                 + [traction_actuator(traction, state) for traction in self.tractions])
         self.contacts = None                    # set by the runner once the engine is built
 
     # -- measurements -----------------------------------------------------------------------
@@ -208,7 +214,8 @@ class MultiaxialRig:
                 "broken_tension": broken(1), "broken_compression": broken(2), "broken_shear": broken(3),
                 "intact_bonds": lambda engine: int(np.count_nonzero(state.bond_intact)),
                 "load_carrying_contacts": lambda engine: int(self.contacts.load_carrying_contacts),
-                "kinetic_energy_j": lambda engine: kinetic_energy(state)}
+                "kinetic_energy_j": lambda engine: kinetic_energy(state),
+                "quasi_static_indicator": lambda engine: self.work.indicator(state)}
 
 
 class LoadingStop(DescendingBranchStop):

@@ -14,7 +14,7 @@ from ..measurements import (axial_strain, choose_radial_pairs, choose_surface_ba
                             mean_pair_distance, platen_stress)
 from ..scene import SceneParameters
 from ..walls import PlaneWall
-from .rate import AdaptiveRate, PlatenWork
+from .rate import AdaptiveRate, platen_work
 
 #: Column names of the series written by a platen test (besides step, time).
 SERIES_COLUMNS = ("axial_strain", "stress_pa", "radial_strain", "radial_strain_fit", "top_force_n", "bottom_force_n",
@@ -107,14 +107,14 @@ def platen_layout(state, p: SceneParameters) -> dict:
 
 class PlatenRig:
     """Two platens closing on a specimen and the measurements of SPEC 4.3 between them, with the
-    work they did and the quasi-static indicator (``work``, ``rate.PlatenWork``) and, when the scene's
+    work they did and the quasi-static indicator (``work``, ``rate.ActuatorWork``) and, when the scene's
     ``adaptive_rate_factor`` exceeds 1, the adaptive rate (``rate``, ``rate.AdaptiveRate``; else None)."""
 
     def __init__(self, state, p: SceneParameters, layout: dict, initial_positions):
         self.state, self.parameters = state, p
         self.bottom, self.top, _ = make_platens(state, p, layout["height_m"], layout.get("strip"))
         self.walls = (self.bottom, self.top)
-        self.work = PlatenWork(self.top, self.bottom)
+        self.work = platen_work(self.top, self.bottom)
         self.rate = (AdaptiveRate(self, p.adaptive_rate_factor, p.quasi_static_tolerance)
                      if p.adaptive_rate_factor > 1.0 else None)
         self.contacts = None                    # set by the runner once the engine is built

@@ -7,6 +7,30 @@ from ..output import histories_of
 from .measures import peak_record
 
 
+#: The parts of a rig whose state a stop rule keeps in the checkpoint: the actuators' work
+#: (``rate.ActuatorWork``, every quasi-static test) and the adaptive rate (``rate.AdaptiveRate``).
+RIG_PARTS = ("work", "rate")
+
+
+def rig_parts_history(rig) -> dict:
+    """The checkpoint entries ``work/…``, ``rate/…`` of the ``RIG_PARTS`` the rig has."""
+    history = {}
+    for name in RIG_PARTS:
+        part = getattr(rig, name, None)
+        if part is not None:
+            history.update({f"{name}/{key}": value for key, value in part.get_history().items()})
+    return history
+
+
+def set_rig_parts_history(rig, history):
+    """Inverse of ``rig_parts_history`` (from a checkpoint's stop history)."""
+    for name in RIG_PARTS:
+        part = getattr(rig, name, None)
+        saved = histories_of(history, name)
+        if part is not None and saved:
+            part.set_history(saved)
+
+
 class DescendingBranchStop:
     """Stops a platen test on the descending branch: σ ≤ ``stop_stress_fraction`` f_c′ or
     ε ≥ ``stop_strain_factor`` ε_c (both only once σ has dropped below the peak), or at ``max_strain``.
@@ -16,7 +40,7 @@ class DescendingBranchStop:
     strains, updates the progress bar and checks the end criteria. ``fraction``, ``factor`` and
     ``max_strain`` replace the scene's ``stop_stress_fraction``, ``stop_strain_factor`` and
     ``max_strain`` (a test with its own end rule, e.g. direct tension). A rig with ``work`` (the
-    platens' work, ``rate.PlatenWork``) has it kept in the checkpoint here, and one with a ``rate``
+    actuators' work, ``rate.ActuatorWork``) has it kept in the checkpoint here, and one with a ``rate``
     (``rate.AdaptiveRate``) has it choose the platen speed at every sample, after the peak is updated.
     """
 
@@ -43,10 +67,7 @@ class DescendingBranchStop:
                    "last": np.array(self.last, float), "pending_snapshots": np.array(self.pending_snapshots, float),
                    "reason": np.array(self.reason or "")}
         history.update({f"peak_state/{key}": value for key, value in (self.peak_state or {}).items()})
-        for name in ("work", "rate"):
-            part = getattr(self.rig, name, None)
-            if part is not None:
-                history.update({f"{name}/{key}": value for key, value in part.get_history().items()})
+        history.update(rig_parts_history(self.rig))
         return history
 
     def set_history(self, history: dict):
@@ -56,11 +77,7 @@ class DescendingBranchStop:
         self.pending_snapshots = [float(v) for v in history["pending_snapshots"]]
         self.reason = str(history["reason"]) or None
         self.peak_state = {key: np.array(value) for key, value in histories_of(history, "peak_state").items()} or None
-        for name in ("work", "rate"):
-            part = getattr(self.rig, name, None)
-            saved = histories_of(history, name)
-            if part is not None and saved:
-                part.set_history(saved)
+        set_rig_parts_history(self.rig, history)
 
     def __call__(self, engine) -> bool:
         if engine.state.step % self.every:

@@ -11,6 +11,9 @@ strip beyond the prism move at the constant pull speed v along +x (all their oth
 - the slip s at the loaded edge of the bonded zone (x_b = L_x/2 − unbonded length): the mean
   x-displacement of the two strip rows either side of x_b minus that of the concrete
   top-layer particles within one particle diameter of x_b under the strip;
+- the quasi-static indicator q = E_k/W (``rate.ActuatorWork``), W the work of the grip, the
+  trapezoid of P over the grip travel summed over the samples (the held support face and base
+  stand still; E_k includes the grip's own ½ m v²);
 - every strip row's mean x-displacement (columns ``strip_u_K``).
 """
 from __future__ import annotations
@@ -20,6 +23,8 @@ import numpy as np
 from ...integrate import kinetic_energy
 from ...output import histories_of
 from ..measures import peak_record
+from ..rate import ActuatorWork
+from ..stops import rig_parts_history, set_rig_parts_history
 from .geometry import FrpShearGeometry, strip_positions
 
 
@@ -62,7 +67,8 @@ def hold_supports(state, layout, pull_speed_m_s):
 
 
 class ShearRig:
-    """Load, reaction, slip and strip displacements of the single-shear test."""
+    """Load, reaction, slip and strip displacements of the single-shear test, and the work of the
+    grip (``work``, ``rate.ActuatorWork``)."""
 
     def __init__(self, state, layout, initial_positions):
         self.state, self.layout = state, layout
@@ -73,6 +79,7 @@ class ShearRig:
         self.surface = np.asarray(layout["surface"], np.int64)
         self.edge = np.concatenate([self.rows[k] for k in layout["edge_rows"]])
         self.engine = None
+        self.work = ActuatorWork((lambda: (self.load(), self.pull()),))
 
     def displacement(self, particles) -> float:
         return float(np.mean(self.state.positions[particles, 0] - self.x0[particles]))
@@ -101,6 +108,7 @@ class ShearRig:
             chosen = labels == name
             columns[f"broken_{name}"] = lambda engine, chosen=chosen: int(np.count_nonzero(~state.bond_intact[chosen]))
         columns["kinetic_energy_j"] = lambda engine: kinetic_energy(state)
+        columns["quasi_static_indicator"] = lambda engine: self.work.indicator(state)
         for k, row in enumerate(self.rows):
             columns[f"strip_u_{k:03d}"] = lambda engine, row=row: self.displacement(row)
         return columns
@@ -109,7 +117,8 @@ class ShearRig:
 class PeakLoadStop:
     """Engine stop test: keeps the peak load (and the bond state there), updates the progress bar,
     ends the run once P has stayed at or below ``stop_load_fraction`` P_u after the peak for
-    ``stop_travel_m`` of grip travel, or at ``max_pull_m``."""
+    ``stop_travel_m`` of grip travel, or at ``max_pull_m``; keeps the grip's work (``rig.work``) in
+    the checkpoint."""
 
     def __init__(self, rig: ShearRig, g: FrpShearGeometry, every, progress=None):
         self.rig, self.every, self.progress = rig, max(1, int(every)), progress
@@ -121,6 +130,7 @@ class PeakLoadStop:
         history = {"peak_load_n": np.array(self.peak_load), "peak_pull_m": np.array(self.peak_pull),
                    "below_since_m": np.array(self.below_since), "reason": np.array(self.reason or "")}
         history.update({f"peak_state/{key}": value for key, value in (self.peak_state or {}).items()})
+        history.update(rig_parts_history(self.rig))
         return history
 
     def set_history(self, history: dict):
@@ -128,6 +138,7 @@ class PeakLoadStop:
         self.below_since = float(history["below_since_m"])
         self.reason = str(history["reason"]) or None
         self.peak_state = {key: np.array(value) for key, value in histories_of(history, "peak_state").items()} or None
+        set_rig_parts_history(self.rig, history)
 
     def __call__(self, engine) -> bool:
         if engine.state.step % self.every:

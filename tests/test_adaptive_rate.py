@@ -54,8 +54,8 @@ def test_platen_work_is_the_trapezoid_of_force_over_travel_once_a_step():
     assert work.update(5) == pytest.approx(0.5 * 10.0 * 0.1 + 0.5 * 6.0 * 0.05, rel=1e-15)
     assert work.update(5) == pytest.approx(0.65, rel=1e-15)          # the same step: not again
     saved = work.get_history()
-    top.point[2], top.normal_force = 0.8, 20.0
-    expected = 0.65 + 0.5 * (10.0 + 20.0) * 0.1 + 0.0
+    top.point[2], top.normal_force, bottom.point[2], bottom.normal_force = 0.8, 20.0, 0.07, 8.0
+    expected = 0.65 + 0.5 * (10.0 + 20.0) * 0.1 + 0.5 * (6.0 + 8.0) * 0.02
     assert work.update(9) == pytest.approx(expected, rel=1e-15)
     again = platen_work(top, bottom)
     again.set_history(saved)
@@ -73,15 +73,16 @@ def test_actuator_work_sums_each_actuators_trapezoid_and_counts_work_taken_back(
     """Three actuators, one of them (a servo wall backing off under load) doing negative work."""
     readings = {"a": (0.0, 0.0), "b": (2.0, 1.0), "c": (4.0, -1.0)}
     work = ActuatorWork([lambda name=name: readings[name] for name in "abc"])
-    assert work.update(3) == 0.0
+    assert work.update(1) == 0.0                                        # a first call at any step
+    assert work.last.size == 6
     readings.update(a=(4.0, 0.5), b=(2.0, 1.0), c=(2.0, -1.25))         # b does not move: no work
     first = 0.5 * 4.0 * 0.5 + 0.0 + 0.5 * (4.0 + 2.0) * (-0.25)
-    assert work.update(4) == pytest.approx(first, rel=1e-15)
-    assert work.indicator(type("S", (), {"step": 4, "masses": np.ones(1), "velocities": np.ones((1, 3)),
+    assert work.update(2) == pytest.approx(first, rel=1e-15)
+    assert work.indicator(type("S", (), {"step": 2, "masses": np.ones(1), "velocities": np.ones((1, 3)),
                                          "rotary_inertias": np.zeros(1),
                                          "angular_velocities": np.zeros((1, 3))})()) == pytest.approx(1.5 / first)
     readings.update(a=(6.0, 1.0))
-    assert work.update(6) == pytest.approx(first + 0.5 * 10.0 * 0.5, rel=1e-15)
+    assert work.update(4) == pytest.approx(first + 0.5 * 10.0 * 0.5, rel=1e-15)
 
 
 def test_a_wall_actuator_is_its_normal_force_over_its_travel_along_the_normal_and_a_traction_its_shares():

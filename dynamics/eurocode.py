@@ -20,6 +20,14 @@ def strain_at_peak(f_cm_mpa):
     return np.minimum(0.0007 * np.asarray(f_cm_mpa, float) ** 0.31, 0.0028)
 
 
+def ultimate_strain(f_cm_mpa):
+    """ε_cu1, where the curve of ``stress_strain_curve`` ends (EN 1992-1-1 Table 3.1): 3.5 ‰ for
+    f_ck = f_cm − 8 MPa < 50 MPa, else 2.8 ‰ + 27 ‰ ((98 − f_cm)/100)⁴ (2.8 ‰ from f_cm = 98 MPa on)."""
+    f = np.asarray(f_cm_mpa, float)
+    high = 2.8e-3 + 27e-3 * (np.maximum(98.0 - f, 0.0) / 100.0) ** 4
+    return np.where(f - 8.0 < 50.0, 3.5e-3, high)
+
+
 def stress_strain_curve(strain, f_cm_mpa, exponent=0.3):
     """σ/f_cm = (kη − η²)/(1 + (k−2)η), η = ε/ε_c1, k = 1.05 E_cm ε_c1/f_cm → σ [MPa].
 

@@ -7,6 +7,18 @@ from dynamics.measurements import (axial_strain, bulk_properties, choose_radial_
                                    mean_pair_distance, platen_stress)
 
 
+def test_eurocode_ultimate_strain_is_table_3_1():
+    """ε_cu1 of EN 1992-1-1 Table 3.1 (‰, one decimal) for f_ck = 12 … 90 MPa at f_cm = f_ck + 8, continuous at
+    f_ck = 50 MPa and 2.8 ‰ beyond f_cm = 98 MPa."""
+    table = {12: 3.5, 30: 3.5, 45: 3.5, 50: 3.5, 55: 3.2, 60: 3.0, 70: 2.8, 80: 2.8, 90: 2.8}
+    for f_ck, value in table.items():
+        assert round(1e3 * float(eurocode.ultimate_strain(f_ck + 8.0)), 1) == value, f_ck
+    assert float(eurocode.ultimate_strain(57.999)) == 3.5e-3
+    assert float(eurocode.ultimate_strain(58.0)) == pytest.approx(3.5e-3, abs=1.2e-5)   # 3.49 ‰: the branches meet
+    assert float(eurocode.ultimate_strain(120.0)) == 2.8e-3
+    np.testing.assert_array_equal(eurocode.ultimate_strain(np.array([38.0, 98.0])), [3.5e-3, 2.8e-3])
+
+
 def test_eurocode_values_for_c30_37():
     # EN 1992-1-1 table 3.1: f_cm = 38 MPa → E_cm = 33 GPa, ε_c1 = 2.2 ‰ (rounded in the table)
     assert eurocode.secant_modulus_gpa(38.0) == pytest.approx(32.84, abs=0.01)

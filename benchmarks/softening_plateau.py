@@ -1,7 +1,8 @@
 """Benchmark: what carries the platen force on the descending branch of the uniaxial test → JSON.
 
 Usage: python benchmarks/softening_plateau.py [--preset small] [--seed 0]
-           [--configs softening brittle softening_smooth_platens softening_weaker_compression]
+           [--configs softening brittle softening_smooth_platens softening_weaker_compression
+                      softening_short_tail]
            [--factor 3.2] [--out DIR] [--output JSON]
 
 For each configuration the uniaxial test of ``--preset`` with the automatic time step, run past the
@@ -14,7 +15,9 @@ peak to ``--factor`` × ε_c with no end on the stress (``PlateauTest``):
   (``platen_sliding_friction = 0``): how much of what is left after the peak the platens' friction holds;
 - ``softening_weaker_compression``: the softening concrete with S_C = 200 MPa instead of 500 MPa
   (compression does not enter the law's damage measure; a compressed bond is removed only when its
-  carried compressive stress exceeds σ_C): whether the bonds' compressive strength holds the plateau.
+  carried compressive stress exceeds σ_C): whether the bonds' compressive strength holds the plateau;
+- ``softening_short_tail``: the softening concrete with G_f = 600 J/m² instead of 2500 J/m² (a bond's
+  softening tail about five times shorter): what a steeper post-peak of the bonds does to the plateau.
 
 At every row of the series the axial force across three horizontal planes (¼, ½ and ¾ of the way
 from the bottom platen to the top one) is split by what transmits it from the part above the plane
@@ -31,7 +34,8 @@ the largest); and, per configuration, the quartiles over the bonds of κ_p and o
 softening end κ_f (``dynamics.laws.softening``): how long a bond's own tail is. The diagnostic is computed here, from the state and the contact
 component's arrays of the last step; the kernels do nothing extra.
 
-Reported per configuration: the summary (f_c′, ε_c), the split at the peak and at 1.5, 2, 2.5 and
+Reported per configuration: the summary (f_c′, ε_c), the curve against Eurocode 2's at the simulated
+f_c′ (RMS up to the peak and from the peak to ε_cu1), the split at the peak and at 1.5, 2, 2.5 and
 3 × ε_c (the nearest series row at or after each strain), and the whole record every
 ``--curve-every`` rows.
 """
@@ -47,6 +51,7 @@ from pathlib import Path
 
 import numpy as np
 
+from dynamics import eurocode
 from dynamics.bonds import carried_fraction, local_frames, utilisation
 from dynamics.labtests.platen import PlatenTest
 from dynamics.labtests.runner import run_test
@@ -58,7 +63,8 @@ from dynamics.scene import build_specimen, make_packing, preset
 CONFIGS = {"softening": {"bond_law": "softening"},
            "brittle": {},
            "softening_smooth_platens": {"bond_law": "softening", "platen_sliding_friction": 0.0},
-           "softening_weaker_compression": {"bond_law": "softening", "bond_compressive_strength_pa": 200e6}}
+           "softening_weaker_compression": {"bond_law": "softening", "bond_compressive_strength_pa": 200e6},
+           "softening_short_tail": {"bond_law": "softening", "bond_fracture_energy_j_m2": 600.0}}
 #: the planes, as fractions of the way from the bottom platen to the top one
 PLANES = (0.25, 0.5, 0.75)
 #: strains (× ε_c) at which the split is reported
@@ -203,6 +209,26 @@ def shares(row) -> dict:
             "intact_damage_at_least_0_9": row["intact_damage_at_least_0_9"]}
 
 
+def eurocode_comparison(strains, stresses, peak) -> dict:
+    """The curve against Eurocode 2's at the simulated f_c′ (``dynamics.eurocode``): the RMS of
+    (σ − σ_EC2)/f_c′ up to the peak and from the peak to ε_cu1, and both curves at a few strains."""
+    f_c = float(stresses[peak])
+    f_cm = f_c / 1e6
+    eps_c1, eps_cu1 = float(eurocode.strain_at_peak(f_cm)), float(eurocode.ultimate_strain(f_cm))
+    reference = 1e6 * eurocode.stress_strain_curve(strains, f_cm)
+    rising, falling = strains <= strains[peak], (strains >= strains[peak]) & (strains <= eps_cu1)
+
+    def rms(mask):
+        return float(np.sqrt(np.mean(((stresses[mask] - reference[mask]) / f_c) ** 2))) if mask.any() else None
+
+    at = np.linspace(strains[peak], eps_cu1, 6)
+    return {"strain_at_peak_ec2": eps_c1, "ultimate_strain_ec2": eps_cu1, "ascending_rms_over_fc": rms(rising),
+            "descending_rms_over_fc_to_ultimate_strain": rms(falling),
+            "points": [{"strain": float(e), "stress_over_fc": float(np.interp(e, strains, stresses) / f_c)
+                        if e <= strains[-1] else None,                       # past the test's end
+                        "eurocode_over_fc": float(eurocode.stress_strain_curve(e, f_cm) / f_cm)} for e in at]}
+
+
 def run_config(name, args, packings, out) -> dict:
     p = preset(args.preset, seed=args.seed, time_step_s="auto", **CONFIGS[name])
     specimen = build_specimen(p, make_packing(p, cache_path=packings))
@@ -229,6 +255,7 @@ def run_config(name, args, packings, out) -> dict:
                                                           "bond_shear_strength_pa", "bond_softening_onset",
                                                           "bond_fracture_energy_j_m2", "platen_sliding_friction")},
             "bond_curve_in_tension": tension_softening_ends(specimen.state),
+            "eurocode": eurocode_comparison(strains, stresses, peak),
             "compressive_strength_mpa": f_c / 1e6, "strain_at_peak": eps_c,
             "summary_strain_at_peak": summary["strain_at_peak"], "end": summary["stop_reason"],
             "steps": summary["steps"], "time_step_s": summary["time_step_s"], "seconds": seconds, "at_eps_c_multiples": at,

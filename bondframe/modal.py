@@ -17,6 +17,14 @@ import scipy.sparse.linalg as spla
 DENSE_LIMIT = 1500  #: up to this many equations the eigenproblem is solved densely
 
 
+def lanczos_start(size):
+    """The start vector of every Lanczos (ARPACK) solve: the same for a given size in every call
+    and process. Without one, ARPACK draws it from a generator that advances with each solve, so
+    ω_max — and an automatic time step taken from it — would change in its last bits with what the
+    process solved before (a study's worker, a second run in one script)."""
+    return np.random.default_rng(0).uniform(-1.0, 1.0, size)
+
+
 def sphere_volume(radius):
     """V = 4/3 π r³ [m³] of spheres of radius ``radius`` [m] (elementwise)."""
     return 4.0 / 3.0 * np.pi * np.asarray(radius, float) ** 3
@@ -82,7 +90,7 @@ def highest_angular_frequency(frame, mass, rotary_inertia, supported=False, dofs
     S, *_ = _scaled_system(frame, mass, rotary_inertia, supported, dofs)
     if S.shape[0] <= DENSE_LIMIT:
         return float(np.sqrt(max(scipy.linalg.eigvalsh(S.toarray())[-1], 0.0)))
-    value = spla.eigsh(S, k=1, which="LA", return_eigenvectors=False, tol=tolerance)[0]
+    value = spla.eigsh(S, k=1, which="LA", return_eigenvectors=False, tol=tolerance, v0=lanczos_start(S.shape[0]))[0]
     return float(np.sqrt(value))
 
 
@@ -109,10 +117,10 @@ def modal_analysis(frame, mass, rotary_inertia, n_modes=6, supported=True, dofs=
     else:
         k = min(n_modes, size - 1)
         shift = -1e-8 * S.diagonal().max()
-        values, vectors = spla.eigsh(S, k=k, sigma=shift, which="LM")
+        values, vectors = spla.eigsh(S, k=k, sigma=shift, which="LM", v0=lanczos_start(size))
         order = np.argsort(values)
         values, vectors = values[order], vectors[:, order]
-        highest = spla.eigsh(S, k=1, which="LA", return_eigenvectors=False, tol=1e-10)[0]
+        highest = spla.eigsh(S, k=1, which="LA", return_eigenvectors=False, tol=1e-10, v0=lanczos_start(size))[0]
     shapes_active = np.zeros((k, frame.n_nodes * len(active)))
     shapes_active[:, free] = (vectors * scale[:, None]).T
     shapes = np.zeros((k, frame.n_nodes, 6))

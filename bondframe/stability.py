@@ -28,6 +28,7 @@ from . import element as el
 from .assembly import assemble_node_blocks
 from .linear_solvers import BLAS_THREADS
 from .load_cases import DEFAULT_CASE
+from .modal import lanczos_start
 from .releases import released_end_values
 from .results import StaticResult
 
@@ -150,7 +151,8 @@ def lowest_load_factors(K_ff, G_ff, count):
     else:
         factors = spla.splu(sp.csc_matrix(K_ff))
         inverse = spla.LinearOperator(K_ff.shape, matvec=factors.solve, dtype=float)
-        mu, phi = spla.eigsh(-G_ff, k=min(count, n - 1), M=K_ff, Minv=inverse, which="LA", tol=0.0)
+        mu, phi = spla.eigsh(-G_ff, k=min(count, n - 1), M=K_ff, Minv=inverse, which="LA", tol=0.0,
+                             v0=lanczos_start(n))
     order = np.argsort(mu)[::-1]
     mu, phi = mu[order], phi[:, order]
     positive = mu > COMPRESSION_FLOOR * np.abs(mu).max(initial=0.0)

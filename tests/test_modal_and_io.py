@@ -1,6 +1,7 @@
 """Modal analysis (closed-form chain frequencies, explicit stability limit) and meshio round trips."""
 import numpy as np
 import pytest
+import scipy.linalg
 
 import bondframe as bf
 from bondframe.meshio_io import frame_from_mesh, mesh_edges, write_result_vtu
@@ -87,3 +88,32 @@ def test_frame_from_mesh_solves_and_writes_vtu(tmp_path):
     back = meshio.read(out)
     assert np.allclose(back.point_data["displacement [m]"], result.displacements)
     assert np.allclose(back.cell_data["tensile stress [Pa]"][0], result.bond_stresses.tensile)
+
+
+def test_the_lanczos_estimate_of_the_highest_frequency_does_not_depend_on_earlier_solves():
+    """Above DENSE_LIMIT equations ω_max comes from ARPACK: the same network gives the same bits
+    again after other eigenvalue solves in the process (each would otherwise advance ARPACK's own
+    random start), so an automatic time step is reproducible run after run."""
+    from bondframe.modal import DENSE_LIMIT, highest_angular_frequency
+
+    rng = np.random.default_rng(5)
+    count = DENSE_LIMIT // 6 + 60
+    nodes = np.cumsum(rng.uniform(0.008, 0.012, size=(count, 3)) * [1, 0.1, 0.1], axis=0)
+    bonds = np.column_stack([np.arange(count - 1), np.arange(1, count)])
+    bonds = np.vstack([bonds, np.column_stack([np.arange(count - 2), np.arange(2, count)])])
+    frame = bf.Frame(nodes, bonds, 0.003, 35e9, 0.2)
+    mass, inertia = sphere_mass_and_inertia(np.full(count, 0.004), 2700.0)
+    assert 6 * count > DENSE_LIMIT
+    first = highest_angular_frequency(frame, mass, inertia, tolerance=1e-6)
+    for scale in (1.5, 2.0):                          # other solves in between
+        highest_angular_frequency(frame, scale * mass, inertia, tolerance=1e-6)
+    assert highest_angular_frequency(frame, mass, inertia, tolerance=1e-6) == first
+    dense = np.sqrt(scipy.linalg.eigvalsh(_scaled_dense(frame, mass, inertia))[-1])
+    assert first == pytest.approx(dense, rel=1e-5)
+
+
+def _scaled_dense(frame, mass, inertia):
+    from bondframe.modal import _scaled_system
+
+    S, *_ = _scaled_system(frame, mass, inertia, False, "3d")
+    return S.toarray()

@@ -290,7 +290,9 @@ def redo_update(b, positions, velocities, angular_velocities, dt, bonds, axes, f
 @njit(cache=True)
 def redo_bond(b, positions, velocities, angular_velocities, dt, bonds, intact, axes, forces, midpoint, breakable,
               removal_damage, constants, time, break_time, break_mode, damage, dissipated, accumulator):
-    """Bond b by libm cos/sin with its constants from the batch layout; returns 1 if it broke."""
+    """Bond b by libm cos/sin with its constants from the batch layout; returns 1 if it broke.
+    Compiled with numba's default flags (no fastmath), those of ``update_bond_slice``, which it was
+    once inlined into: other flags would change the last bits of a fast-spinning bond's result."""
     c = constants
     terms = (_constant(c, b, 0), _constant(c, b, 1), _constant(c, b, 2), _constant(c, b, 3), _constant(c, b, 4),
              _constant(c, b, 5))

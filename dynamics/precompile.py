@@ -57,20 +57,21 @@ def _laboratory_test(test_name, preset_name, steps, **overrides):
         lab_test(test_name).run(specimen, out, progress=False, parallel=False, max_steps=steps)
 
 
-#: job name → (function, arguments); the two longest first, so that they start side by side
+#: job name → the (function, arguments) it runs in turn, the longest job first. A threaded kernel
+#: calls its serial chain, so each chain's serial and threaded variants are one job: two jobs
+#: side by side never compile the same chain twice.
 JOBS = {
-    "packing and the brittle uniaxial test": (_laboratory_test, ("uniaxial", "tiny", 600)),
-    "softening bond, serial": (_bonded_pair, ("softening", False)),
-    "softening bond, threaded": (_bonded_pair, ("softening", True)),
-    "brittle bond, threaded": (_bonded_pair, ("brittle", True)),
-    "corotational bond": (_bonded_pair, ("brittle", False, True)),
-    "corotational bond, threaded": (_bonded_pair, ("brittle", True, True)),
+    "packing and the brittle uniaxial test, brittle bond threaded": (
+        (_laboratory_test, ("uniaxial", "tiny", 600)), (_bonded_pair, ("brittle", True))),
+    "softening bond, serial and threaded": ((_bonded_pair, ("softening", False)), (_bonded_pair, ("softening", True))),
+    "corotational bond, serial and threaded": (
+        (_bonded_pair, ("brittle", False, True)), (_bonded_pair, ("brittle", True, True))),
 }
 
 
 def _run_job(name):
-    function, arguments = JOBS[name]
-    function(*arguments)
+    for function, arguments in JOBS[name]:
+        function(*arguments)
     return name
 
 

@@ -183,4 +183,4 @@ def test_precompile_names_an_unknown_job():
     with pytest.raises(ValueError, match="processes must be ≥ 1; got 0"):
         compile_kernels(processes=0)
     assert compile_kernels(jobs=[]) == []
-    assert "softening bond, serial" in JOBS
+    assert "softening bond, serial and threaded" in JOBS

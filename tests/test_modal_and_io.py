@@ -1,7 +1,6 @@
 """Modal analysis (closed-form chain frequencies, explicit stability limit) and meshio round trips."""
 import numpy as np
 import pytest
-import scipy.linalg
 
 import bondframe as bf
 from bondframe.meshio_io import frame_from_mesh, mesh_edges, write_result_vtu
@@ -90,7 +89,7 @@ def test_frame_from_mesh_solves_and_writes_vtu(tmp_path):
     assert np.allclose(back.cell_data["tensile stress [Pa]"][0], result.bond_stresses.tensile)
 
 
-def test_the_lanczos_estimate_of_the_highest_frequency_does_not_depend_on_earlier_solves():
+def test_the_lanczos_estimate_of_the_highest_frequency_does_not_depend_on_earlier_solves(monkeypatch):
     """Above DENSE_LIMIT equations ω_max comes from ARPACK: the same network gives the same bits
     again after other eigenvalue solves in the process (each would otherwise advance ARPACK's own
     random start), so an automatic time step is reproducible run after run."""
@@ -108,12 +107,5 @@ def test_the_lanczos_estimate_of_the_highest_frequency_does_not_depend_on_earlie
     for scale in (1.5, 2.0):                          # other solves in between
         highest_angular_frequency(frame, scale * mass, inertia, tolerance=1e-6)
     assert highest_angular_frequency(frame, mass, inertia, tolerance=1e-6) == first
-    dense = np.sqrt(scipy.linalg.eigvalsh(_scaled_dense(frame, mass, inertia))[-1])
-    assert first == pytest.approx(dense, rel=1e-5)
-
-
-def _scaled_dense(frame, mass, inertia):
-    from bondframe.modal import _scaled_system
-
-    S, *_ = _scaled_system(frame, mass, inertia, False, "3d")
-    return S.toarray()
+    monkeypatch.setattr("bondframe.modal.DENSE_LIMIT", 6 * count)      # the same network by LAPACK
+    assert first == pytest.approx(highest_angular_frequency(frame, mass, inertia), rel=1e-5)

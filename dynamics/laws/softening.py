@@ -164,7 +164,7 @@ SCENE_KEYS = {"bond_softening_onset": 0.05, "bond_fracture_energy_j_m2": 2500.0,
 
 #: The bonds of the softening concrete, which a preset or scene file choosing ``bond_law = "softening"``
 #: takes unless it sets them (``BondLaw.bond_defaults``): E_b [Pa], S_T and S_S [Pa]. Under this law
-#: the brittle reference's bonds (E_b = 35 GPa, S_T = S_S = 60 MPa) give a concrete far stronger
+#: the brittle reference's bonds (``dynamics.scene.SceneParameters``) give a concrete far stronger
 #: than normal that peaks far too late.
 CONCRETE = {"bond_youngs_modulus_pa": 47.5e9, "bond_tensile_strength_pa": 30e6, "bond_shear_strength_pa": 30e6}
 
